@@ -2,12 +2,14 @@
 // differs, and it never materializes the (n1·n2)² matrix:
 //
 // * Exact mode. f2 depends only on the two *unordered* edges {i1, j1} and
-//   {i2, j2}: M[(i1,i2),(j1,j2)] = M[(j1,j2),(i1,i2)] = F[{i1,j1}][{i2,j2}].
-//   The f2 values are computed once per unordered edge pair (|E1|·|E2|, a
-//   quarter of M) with a vectorized exp over structure-of-arrays edge
-//   attributes, and stored as one symmetric n2 x n2 float block per G1 edge
-//   (half of M): M·x is then two dot products per block row sharing each load,
-//   contiguous and padded to whole SIMD vectors. Accumulation is in double.
+//   {i2, j2}: M[(i1,i2),(j1,j2)] = M[(j1,j2),(i1,i2)] = M[(i1,j2),(j1,i2)] =
+//   F[{i1,j1}][{i2,j2}]. The f2 values are computed once per unordered edge
+//   pair (|E1|·|E2|, a quarter of M) with a vectorized exp over
+//   structure-of-arrays edge attributes and stored once: one packed upper
+//   triangle per G1 edge, so every stored float serves four products of M·x.
+//   The table is written without zero-filling, in huge pages (page faults
+//   and the memset of the earlier full-square table were 2/3 of the time at
+//   100 nodes). Accumulation is in double across blocks.
 // * Pruned mode (options.pruning). Each node keeps only its
 //   candidates_per_node best partners ranked by an approximate M·1 (edge
 //   histograms per node and f2 at histogram-bin centres), and M restricted to
@@ -19,8 +21,14 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <numbers>
 #include <string>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "core/matching/fast_exp.h"
 #include "core/matching/graph_matcher.h"
@@ -88,25 +96,39 @@ void F2Row(float d1, float inv1, float a1, float v1, const float* __restrict d2,
 }
 
 // The M·x contributions of one table block K (G1 edge {i1, j1}; K[i2][j2] =
-// f2 of that edge and G2 edge {i2, j2}, zero on the diagonal and in the
-// padding): y[i1,i2] += Σ K[i2][j2] x[j1,j2] and y[j1,i2] += Σ K[i2][j2]
-// x[i1,j2]. Two dot products share every load of K; rows are padded to
-// `stride`. One row (at most n2 terms) is summed in float, 8 lanes wide; rows
-// add up in double.
+// f2 of that edge and G2 edge {i2, j2}, symmetric, zero diagonal). Only the
+// strict upper triangle is stored, row i2 holding j2 = i2+1 … n2−1 (the order
+// UnorderedEdges lists G2's edges), so every stored value serves four
+// products:
+//   y[i1,i2] += K x[j1,j2] and y[i1,j2] += K x[j1,i2]   (ya, xb)
+//   y[j1,i2] += K x[i1,j2] and y[j1,j2] += K x[i1,i2]   (yb, xa).
+// Sums within the block are in float (at most n2 terms per output, as the
+// dense block rows were); blocks add up in double. ta/tb: n2 floats scratch.
 ROOMCAT_SIMD_CLONES
-void EdgeBlockProduct(const float* __restrict k, int n2, int stride,
-                      const float* __restrict xa, const float* __restrict xb,
-                      double* __restrict ya, double* __restrict yb) {
-  for (int i2 = 0; i2 < n2; ++i2) {
-    const float* row = k + static_cast<std::size_t>(i2) * stride;
+void PackedBlockProduct(const float* __restrict k, int n2,
+                        const float* __restrict xa, const float* __restrict xb,
+                        double* __restrict ya, double* __restrict yb,
+                        float* __restrict ta, float* __restrict tb) {
+  for (int j2 = 0; j2 < n2; ++j2) ta[j2] = tb[j2] = 0.0f;
+  for (int i2 = 0; i2 + 1 < n2; ++i2) {
+    const float* row = k - (i2 + 1);  // row[j2], j2 > i2
+    const float xai = xa[i2], xbi = xb[i2];
     float sa = 0, sb = 0;
 #pragma omp simd reduction(+ : sa, sb)
-    for (int j2 = 0; j2 < stride; ++j2) {
-      sa += row[j2] * xb[j2];
-      sb += row[j2] * xa[j2];
+    for (int j2 = i2 + 1; j2 < n2; ++j2) {
+      const float w = row[j2];
+      sa += w * xb[j2];
+      sb += w * xa[j2];
+      ta[j2] += w * xbi;
+      tb[j2] += w * xai;
     }
-    ya[i2] += sa;
-    yb[i2] += sb;
+    ta[i2] += sa;
+    tb[i2] += sb;
+    k += n2 - 1 - i2;
+  }
+  for (int j2 = 0; j2 < n2; ++j2) {
+    ya[j2] += ta[j2];
+    yb[j2] += tb[j2];
   }
 }
 
@@ -156,66 +178,86 @@ void DiagonalAndRho(const AffinityModel& model, std::vector<double>* diag,
   }
 }
 
+// Float storage for the edge-pair table, never zero-filled (every entry is
+// written by the table build) and, on Linux, backed by transparent huge
+// pages: at 100 x 100 nodes the table is ~100 MB, and zero-filling plus
+// faulting it in 4 KB pages cost more than all products on it together
+// (perf, tests/bench/RESULTS.md).
+class TableBuffer {
+ public:
+  explicit TableBuffer(std::size_t count) : count_(count) {
+    if (count == 0) return;
+    const std::size_t bytes = count * sizeof(float);
+    if (bytes >= kHugePage) {
+      const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+      data_ = static_cast<float*>(std::aligned_alloc(kHugePage, rounded));
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+      // Advice only: without THP the buffer still works with small pages.
+      if (data_ != nullptr) madvise(data_, rounded, MADV_HUGEPAGE);
+#endif
+    } else {
+      data_ = static_cast<float*>(std::malloc(bytes));
+    }
+    if (data_ == nullptr) throw std::bad_alloc();
+  }
+  ~TableBuffer() { std::free(data_); }
+  TableBuffer(const TableBuffer&) = delete;
+  TableBuffer& operator=(const TableBuffer&) = delete;
+
+  float* data() { return data_; }
+  const float* data() const { return data_; }
+  std::size_t size() const { return count_; }
+
+ private:
+  static constexpr std::size_t kHugePage = std::size_t{2} << 20;
+  std::size_t count_ = 0;
+  float* data_ = nullptr;
+};
+
 class EdgeTableOperator final : public AffinityOperator {
  public:
-  // Table floats for an n1 x n2 problem (what max_exact_table_entries bounds).
+  // Table floats for an n1 x n2 problem (what max_exact_table_entries bounds):
+  // one packed triangle of |E2| floats per G1 edge.
   static std::int64_t TableEntries(int n1, int n2) {
-    return static_cast<std::int64_t>(n1) * (n1 - 1) / 2 * n2 * Stride(n2);
+    return static_cast<std::int64_t>(n1) * (n1 - 1) / 2 *
+           (static_cast<std::int64_t>(n2) * (n2 - 1) / 2);
   }
 
   EdgeTableOperator(const AffinityModel& model, const F2Params& p)
-      : n1_(model.n1()), n2_(model.n2()), stride_(Stride(n2_)) {
+      : n1_(model.n1()),
+        n2_(model.n2()),
+        block_(static_cast<std::size_t>(n2_) * (n2_ - 1) / 2),
+        table_(static_cast<std::size_t>(TableEntries(n1_, n2_))) {
     DiagonalAndRho(model, &diag_, &rho_);
     const EdgeArrays e1 = UnorderedEdges(model.g1());
     const EdgeArrays e2 = UnorderedEdges(model.g2());
-    const std::size_t block = static_cast<std::size_t>(n2_) * stride_;
-    table_.assign(e1.d.size() * block, 0.0f);
-    std::vector<float> packed(e2.d.size());
+    // F2Row lists G2's edges in the packed-triangle order: no unpacking.
     for (std::size_t r = 0; r < e1.d.size(); ++r) {
       F2Row(e1.d[r], e1.inv_d[r], e1.angle[r], e1.vis[r], e2.d.data(),
-            e2.inv_d.data(), e2.angle.data(), e2.vis.data(), packed.size(), p,
-            packed.data());
-      // Unpack the upper triangle into a full symmetric block.
-      float* k = table_.data() + r * block;
-      std::size_t t = 0;
-      for (int i2 = 0; i2 < n2_; ++i2) {
-        for (int j2 = i2 + 1; j2 < n2_; ++j2, ++t) {
-          k[static_cast<std::size_t>(i2) * stride_ + j2] = packed[t];
-          k[static_cast<std::size_t>(j2) * stride_ + i2] = packed[t];
-        }
-      }
+            e2.inv_d.data(), e2.angle.data(), e2.vis.data(), block_, p,
+            table_.data() + r * block_);
     }
   }
 
   void Multiply(const std::vector<double>& x,
                 std::vector<double>* y) const override {
     const std::size_t n = diag_.size();
-    // Padded copies: every block row is a whole number of SIMD vectors.
-    std::vector<float> xp(static_cast<std::size_t>(n1_) * stride_, 0.0f);
-    std::vector<double> yp(static_cast<std::size_t>(n1_) * stride_, 0.0);
-    for (int i1 = 0; i1 < n1_; ++i1) {
-      for (int i2 = 0; i2 < n2_; ++i2) {
-        xp[static_cast<std::size_t>(i1) * stride_ + i2] =
-            static_cast<float>(x[static_cast<std::size_t>(i1) * n2_ + i2]);
-      }
-    }
-    const std::size_t block = static_cast<std::size_t>(n2_) * stride_;
+    // Scratch is per call: Multiply must stay const and thread-safe.
+    std::vector<float> xf(n), ta(static_cast<std::size_t>(n2_)),
+        tb(static_cast<std::size_t>(n2_));
+    std::vector<double> ye(n, 0.0);
+    for (std::size_t a = 0; a < n; ++a) xf[a] = static_cast<float>(x[a]);
     std::size_t r = 0;
     for (int i1 = 0; i1 < n1_; ++i1) {
       for (int j1 = i1 + 1; j1 < n1_; ++j1, ++r) {
-        EdgeBlockProduct(table_.data() + r * block, n2_, stride_,
-                         xp.data() + i1 * stride_, xp.data() + j1 * stride_,
-                         yp.data() + i1 * stride_, yp.data() + j1 * stride_);
+        PackedBlockProduct(table_.data() + r * block_, n2_,
+                           xf.data() + Row(i1), xf.data() + Row(j1),
+                           ye.data() + Row(i1), ye.data() + Row(j1), ta.data(),
+                           tb.data());
       }
     }
     y->resize(n);
-    for (int i1 = 0; i1 < n1_; ++i1) {
-      for (int i2 = 0; i2 < n2_; ++i2) {
-        const std::size_t a = static_cast<std::size_t>(i1) * n2_ + i2;
-        (*y)[a] =
-            diag_[a] * x[a] + yp[static_cast<std::size_t>(i1) * stride_ + i2];
-      }
-    }
+    for (std::size_t a = 0; a < n; ++a) (*y)[a] = diag_[a] * x[a] + ye[a];
     for (const SparseEntry& s : rho_) (*y)[s.a] += s.w * x[s.b];
   }
 
@@ -233,13 +275,12 @@ class EdgeTableOperator final : public AffinityOperator {
       const int i1 = static_cast<int>(s.b / n2);
       if (col[i1] == static_cast<int>(s.b % n2)) (*y)[s.a] += s.w;
     }
-    const std::size_t block = static_cast<std::size_t>(n2_) * stride_;
     std::size_t r = 0;
     for (int i1 = 0; i1 < n1_; ++i1) {
       for (int j1 = i1 + 1; j1 < n1_; ++j1, ++r) {
-        const float* k = table_.data() + r * block;
-        AddBlockColumn(k, col[j1], y->data() + i1 * n2_);  // b = (j1, col[j1])
-        AddBlockColumn(k, col[i1], y->data() + j1 * n2_);  // b = (i1, col[i1])
+        const float* k = table_.data() + r * block_;
+        AddBlockColumn(k, col[j1], y->data() + Row(i1));  // b = (j1, col[j1])
+        AddBlockColumn(k, col[i1], y->data() + Row(j1));  // b = (i1, col[i1])
       }
     }
   }
@@ -251,17 +292,26 @@ class EdgeTableOperator final : public AffinityOperator {
   }
 
  private:
-  // Block rows padded to 8 floats (one AVX2 vector of floats, two of doubles).
-  static int Stride(int n2) { return (n2 + 7) / 8 * 8; }
-
-  void AddBlockColumn(const float* k, int c, double* y) const {
-    if (c < 0) return;
-    for (int i2 = 0; i2 < n2_; ++i2)
-      y[i2] += k[static_cast<std::size_t>(i2) * stride_ + c];
+  std::size_t Row(int i1) const { return static_cast<std::size_t>(i1) * n2_; }
+  // Start of packed row i2 (entries j2 = i2+1 … n2−1) within a block.
+  std::size_t RowStart(int i2) const {
+    return static_cast<std::size_t>(i2) * n2_ -
+           static_cast<std::size_t>(i2) * (i2 + 1) / 2;
   }
 
-  int n1_, n2_, stride_;
-  std::vector<float> table_;  // |E1| blocks of n2 x stride
+  // y[i2] += K[i2][c] for all i2 != c: above the diagonal K[i2][c] is in row
+  // i2 at column c; below it is row c, contiguous.
+  void AddBlockColumn(const float* k, int c, double* y) const {
+    if (c < 0) return;
+    for (int i2 = 0; i2 < c; ++i2)
+      y[i2] += k[RowStart(i2) + static_cast<std::size_t>(c - i2 - 1)];
+    const float* row = k + RowStart(c);
+    for (int i2 = c + 1; i2 < n2_; ++i2) y[i2] += row[i2 - c - 1];
+  }
+
+  int n1_, n2_;
+  std::size_t block_;  // |E2| floats per G1 edge
+  TableBuffer table_;  // |E1| packed triangles
   std::vector<double> diag_;
   std::vector<SparseEntry> rho_;
 };

@@ -21,8 +21,9 @@ enum class PruningMode {
 
 struct PruningOptions {
   PruningMode mode = PruningMode::kAuto;
-  // kAuto prunes above this many floats in the exact table (about
-  // n1²/2 · n2² : 100 x 100 nodes need 51 M; 64 M floats = 256 MB).
+  // kAuto prunes above this many floats in the exact table (n1(n1−1)/2 ·
+  // n2(n2−1)/2: 100 x 100 nodes need 24.5 M, 126 x 126 63 M; 64 M floats =
+  // 256 MB).
   std::int64_t max_exact_table_entries = 64'000'000;
   // Partners kept per node of either graph, ranked by an approximate M·1.
   int candidates_per_node = 24;

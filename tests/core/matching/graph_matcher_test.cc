@@ -271,7 +271,7 @@ TEST(FastMatcherTest, PruningKeepsIdenticalGraphsAtOneAndSaysSo) {
 TEST(FastMatcherTest, AutoPruningStartsAboveTheTableLimit) {
   MatchingOptions o;
   o.pruning.max_exact_table_entries =
-      100;  // 6 x 6 nodes: 15 blocks of 6 x 8 floats
+      100;  // 6 x 6 nodes: 15 packed triangles of 15 floats
   const Graph a = testing::RandomGraph(6, 1), b = testing::RandomGraph(6, 2);
   EXPECT_TRUE(MatchOrDie(*Fast(o), a, b).pruned);
   EXPECT_FALSE(MatchOrDie(*Fast(), a, b).pruned);
