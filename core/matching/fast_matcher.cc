@@ -79,56 +79,102 @@ F2Params MakeF2Params(const MatchingOptions& o) {
           static_cast<float>(-0.5 / (o.sigma_alpha * o.sigma_alpha))};
 }
 
-// out[k] = f2(edge (d1, inv1, a1, v1), edge k of the arrays), k < count.
+// out[k] = mask[k] · f2(edge (d1, inv1, a1, v1), edge k of the arrays),
+// k < count (mask 0 for the padding of the table layout, 1 elsewhere).
 ROOMCAT_SIMD_CLONES
 void F2Row(float d1, float inv1, float a1, float v1, const float* __restrict d2,
            const float* __restrict inv2, const float* __restrict a2,
-           const float* __restrict v2, std::size_t count, F2Params p,
-           float* __restrict out) {
+           const float* __restrict v2, const float* __restrict mask,
+           std::size_t count, F2Params p, float* __restrict out) {
   for (std::size_t k = 0; k < count; ++k) {
     const float rel = (d1 - d2[k]) * std::min(inv1, inv2[k]);
     const float da = a1 - a2[k];
-    const float same = 1.0f - std::abs(v1 - v2[k]);
+    const float same = mask[k] * (1.0f - std::abs(v1 - v2[k]));
     out[k] = same * 0.5f *
              (FastExpNonPositive(rel * rel * p.neg_half_inv_sd2) +
               FastExpNonPositive(da * da * p.neg_half_inv_sa2));
   }
 }
 
+// Eight floats, one AVX2 register (two SSE registers in the baseline clone).
+// may_alias: loaded straight from float arrays, like the intrinsics' types.
+typedef float Float8 __attribute__((vector_size(32), __may_alias__));
+constexpr int kLanes = 8;
+
+// Layout of one table block: the strict upper triangle of the symmetric
+// n2 x n2 block K (zero diagonal), row i2 stored from column 8⌊(i2+1)/8⌋ to
+// the padded width, zeros where j2 <= i2 or j2 >= n2. Every row is whole
+// aligned vectors that line up with the same columns of x and y, so loads
+// and stores are aligned and a store is always re-read at the same address
+// (no store-forwarding stalls); ~17 % more floats than a tight triangle at
+// 100 nodes, half of a full square.
+struct BlockLayout {
+  explicit BlockLayout(int n2_in)
+      : n2(n2_in), padded((n2_in + kLanes - 1) / kLanes * kLanes) {
+    for (int i2 = 0; i2 + 1 < n2; ++i2) {
+      start.push_back((i2 + 1) / kLanes * kLanes);
+      offset.push_back(floats);
+      floats += static_cast<std::size_t>(padded - start.back());
+    }
+  }
+  int n2;
+  int padded;                        // n2 rounded up to whole vectors
+  std::vector<int> start;            // first stored column of row i2
+  std::vector<std::size_t> offset;   // of row i2 within the block
+  std::size_t floats = 0;            // per block, a multiple of kLanes
+};
+
 // The M·x contributions of one table block K (G1 edge {i1, j1}; K[i2][j2] =
-// f2 of that edge and G2 edge {i2, j2}, symmetric, zero diagonal). Only the
-// strict upper triangle is stored, row i2 holding j2 = i2+1 … n2−1 (the order
-// UnorderedEdges lists G2's edges), so every stored value serves four
-// products:
+// f2 of that edge and G2 edge {i2, j2}), stored as BlockLayout says: every
+// stored value serves four products,
 //   y[i1,i2] += K x[j1,j2] and y[i1,j2] += K x[j1,i2]   (ya, xb)
 //   y[j1,i2] += K x[i1,j2] and y[j1,j2] += K x[i1,i2]   (yb, xa).
-// Sums within the block are in float (at most n2 terms per output, as the
-// dense block rows were); blocks add up in double. ta/tb: n2 floats scratch.
+// x rows and the scratch ta, tb, da, db have layout.padded entries, x zero
+// past n2. Sums within the block are in float (at most n2 terms per output,
+// as the dense block rows were); blocks add up in double.
 ROOMCAT_SIMD_CLONES
-void PackedBlockProduct(const float* __restrict k, int n2,
-                        const float* __restrict xa, const float* __restrict xb,
-                        double* __restrict ya, double* __restrict yb,
-                        float* __restrict ta, float* __restrict tb) {
-  for (int j2 = 0; j2 < n2; ++j2) ta[j2] = tb[j2] = 0.0f;
+void BlockProduct(const float* __restrict k, const BlockLayout& layout,
+                  const float* __restrict xa, const float* __restrict xb,
+                  double* __restrict ya, double* __restrict yb,
+                  float* __restrict ta, float* __restrict tb,
+                  float* __restrict da, float* __restrict db) {
+  const int n2 = layout.n2, padded = layout.padded;
+  // Vector views of the aligned arrays (no helper functions: passing
+  // Float8 by value would change the ABI between the clones).
+  const auto* kv = reinterpret_cast<const Float8*>(k);
+  const auto* xav = reinterpret_cast<const Float8*>(xa);
+  const auto* xbv = reinterpret_cast<const Float8*>(xb);
+  auto* tav = reinterpret_cast<Float8*>(ta);
+  auto* tbv = reinterpret_cast<Float8*>(tb);
+  const Float8 zero = {};
+  for (int v = 0; v < padded / kLanes; ++v) tav[v] = tbv[v] = zero;
   for (int i2 = 0; i2 + 1 < n2; ++i2) {
-    const float* row = k - (i2 + 1);  // row[j2], j2 > i2
-    const float xai = xa[i2], xbi = xb[i2];
-    float sa = 0, sb = 0;
-#pragma omp simd reduction(+ : sa, sb)
-    for (int j2 = i2 + 1; j2 < n2; ++j2) {
-      const float w = row[j2];
-      sa += w * xb[j2];
-      sb += w * xa[j2];
-      ta[j2] += w * xbi;
-      tb[j2] += w * xai;
+    const int first = layout.start[i2] / kLanes, end = padded / kLanes;
+    // row[v] = K[i2][8v … 8v+7]
+    const Float8* row = kv + layout.offset[i2] / kLanes - first;
+    const Float8 bxa = zero + xa[i2], bxb = zero + xb[i2];
+    Float8 sa = zero, sb = zero;
+    for (int v = first; v < end; ++v) {
+      const Float8 w = row[v];
+      sa += w * xbv[v];
+      sb += w * xav[v];
+      tav[v] += w * bxb;
+      tbv[v] += w * bxa;
     }
-    ta[i2] += sa;
-    tb[i2] += sb;
-    k += n2 - 1 - i2;
+    // Lane sums of sa and sb. They go to separate arrays: a scalar store
+    // into ta would be re-read by the next row's vector load and stall
+    // store forwarding.
+    Float8 h = __builtin_shufflevector(sa, sb, 0, 1, 2, 3, 8, 9, 10, 11) +
+               __builtin_shufflevector(sa, sb, 4, 5, 6, 7, 12, 13, 14, 15);
+    h += __builtin_shufflevector(h, h, 2, 3, 0, 1, 6, 7, 4, 5);
+    h += __builtin_shufflevector(h, h, 1, 0, 3, 2, 5, 4, 7, 6);
+    da[i2] = h[0];
+    db[i2] = h[4];
   }
+  da[n2 - 1] = db[n2 - 1] = 0.0f;
   for (int j2 = 0; j2 < n2; ++j2) {
-    ya[j2] += ta[j2];
-    yb[j2] += tb[j2];
+    ya[j2] += ta[j2] + da[j2];
+    yb[j2] += tb[j2] + db[j2];
   }
 }
 
@@ -196,7 +242,8 @@ class TableBuffer {
       if (data_ != nullptr) madvise(data_, rounded, MADV_HUGEPAGE);
 #endif
     } else {
-      data_ = static_cast<float*>(std::malloc(bytes));
+      // Whole cache lines: the kernels load aligned vectors.
+      data_ = static_cast<float*>(std::aligned_alloc(64, (bytes + 63) / 64 * 64));
     }
     if (data_ == nullptr) throw std::bad_alloc();
   }
@@ -216,48 +263,73 @@ class TableBuffer {
 
 class EdgeTableOperator final : public AffinityOperator {
  public:
-  // Table floats for an n1 x n2 problem (what max_exact_table_entries bounds):
-  // one packed triangle of |E2| floats per G1 edge.
+  // Table floats for an n1 x n2 problem (what max_exact_table_entries
+  // bounds): one BlockLayout block per G1 edge.
   static std::int64_t TableEntries(int n1, int n2) {
     return static_cast<std::int64_t>(n1) * (n1 - 1) / 2 *
-           (static_cast<std::int64_t>(n2) * (n2 - 1) / 2);
+           static_cast<std::int64_t>(BlockLayout(n2).floats);
   }
 
   EdgeTableOperator(const AffinityModel& model, const F2Params& p)
       : n1_(model.n1()),
         n2_(model.n2()),
-        block_(static_cast<std::size_t>(n2_) * (n2_ - 1) / 2),
-        table_(static_cast<std::size_t>(TableEntries(n1_, n2_))) {
+        layout_(n2_),
+        table_(static_cast<std::size_t>(n1_) * (n1_ - 1) / 2 *
+               layout_.floats) {
     DiagonalAndRho(model, &diag_, &rho_);
     const EdgeArrays e1 = UnorderedEdges(model.g1());
-    const EdgeArrays e2 = UnorderedEdges(model.g2());
-    // F2Row lists G2's edges in the packed-triangle order: no unpacking.
+    // G2's edge attributes in block layout, so that one block is one F2Row.
+    const std::size_t m = layout_.floats;
+    std::vector<float> d2(m, 1.0f), inv2(m, 1.0f), a2(m, 0.0f), v2(m, 0.0f),
+        mask(m, 0.0f);
+    const GraphGeometry& g2 = model.g2();
+    for (int i2 = 0; i2 + 1 < n2_; ++i2) {
+      for (int c = std::max(layout_.start[i2], i2 + 1); c < n2_; ++c) {
+        const std::size_t q = layout_.offset[i2] + (c - layout_.start[i2]);
+        d2[q] = static_cast<float>(g2.D(i2, c));
+        inv2[q] = 1.0f / std::max(d2[q], FLT_MIN);
+        a2[q] = static_cast<float>(g2.A(i2, c));
+        v2[q] = g2.V(i2, c) ? 1.0f : 0.0f;
+        mask[q] = 1.0f;
+      }
+    }
     for (std::size_t r = 0; r < e1.d.size(); ++r) {
-      F2Row(e1.d[r], e1.inv_d[r], e1.angle[r], e1.vis[r], e2.d.data(),
-            e2.inv_d.data(), e2.angle.data(), e2.vis.data(), block_, p,
-            table_.data() + r * block_);
+      F2Row(e1.d[r], e1.inv_d[r], e1.angle[r], e1.vis[r], d2.data(),
+            inv2.data(), a2.data(), v2.data(), mask.data(), m, p,
+            table_.data() + r * m);
     }
   }
 
   void Multiply(const std::vector<double>& x,
                 std::vector<double>* y) const override {
     const std::size_t n = diag_.size();
-    // Scratch is per call: Multiply must stay const and thread-safe.
-    std::vector<float> xf(n), ta(static_cast<std::size_t>(n2_)),
-        tb(static_cast<std::size_t>(n2_));
-    std::vector<double> ye(n, 0.0);
-    for (std::size_t a = 0; a < n; ++a) xf[a] = static_cast<float>(x[a]);
+    const std::size_t w = static_cast<std::size_t>(layout_.padded);
+    // Scratch is per call: Multiply must stay const and thread-safe. x and
+    // the block sums in rows padded to whole vectors.
+    TableBuffer xf(n1_ * w), scratch(4 * w);
+    std::vector<double> ye(n1_ * w, 0.0);
+    std::fill(xf.data(), xf.data() + xf.size(), 0.0f);
+    for (int i1 = 0; i1 < n1_; ++i1) {
+      for (int i2 = 0; i2 < n2_; ++i2)
+        xf.data()[i1 * w + i2] = static_cast<float>(x[Row(i1) + i2]);
+    }
+    float* ta = scratch.data();
     std::size_t r = 0;
     for (int i1 = 0; i1 < n1_; ++i1) {
       for (int j1 = i1 + 1; j1 < n1_; ++j1, ++r) {
-        PackedBlockProduct(table_.data() + r * block_, n2_,
-                           xf.data() + Row(i1), xf.data() + Row(j1),
-                           ye.data() + Row(i1), ye.data() + Row(j1), ta.data(),
-                           tb.data());
+        BlockProduct(table_.data() + r * layout_.floats, layout_,
+                     xf.data() + i1 * w, xf.data() + j1 * w,
+                     ye.data() + i1 * w, ye.data() + j1 * w, ta, ta + w,
+                     ta + 2 * w, ta + 3 * w);
       }
     }
     y->resize(n);
-    for (std::size_t a = 0; a < n; ++a) (*y)[a] = diag_[a] * x[a] + ye[a];
+    for (int i1 = 0; i1 < n1_; ++i1) {
+      for (int i2 = 0; i2 < n2_; ++i2) {
+        const std::size_t a = Row(i1) + i2;
+        (*y)[a] = diag_[a] * x[a] + ye[i1 * w + i2];
+      }
+    }
     for (const SparseEntry& s : rho_) (*y)[s.a] += s.w * x[s.b];
   }
 
@@ -278,7 +350,7 @@ class EdgeTableOperator final : public AffinityOperator {
     std::size_t r = 0;
     for (int i1 = 0; i1 < n1_; ++i1) {
       for (int j1 = i1 + 1; j1 < n1_; ++j1, ++r) {
-        const float* k = table_.data() + r * block_;
+        const float* k = table_.data() + r * layout_.floats;
         AddBlockColumn(k, col[j1], y->data() + Row(i1));  // b = (j1, col[j1])
         AddBlockColumn(k, col[i1], y->data() + Row(j1));  // b = (i1, col[i1])
       }
@@ -293,25 +365,25 @@ class EdgeTableOperator final : public AffinityOperator {
 
  private:
   std::size_t Row(int i1) const { return static_cast<std::size_t>(i1) * n2_; }
-  // Start of packed row i2 (entries j2 = i2+1 … n2−1) within a block.
-  std::size_t RowStart(int i2) const {
-    return static_cast<std::size_t>(i2) * n2_ -
-           static_cast<std::size_t>(i2) * (i2 + 1) / 2;
+  // K[i2][c] for i2 < c, as BlockLayout stores it.
+  const float* Upper(const float* k, int i2, int c) const {
+    return k + layout_.offset[i2] + (c - layout_.start[i2]);
   }
 
   // y[i2] += K[i2][c] for all i2 != c: above the diagonal K[i2][c] is in row
   // i2 at column c; below it is row c, contiguous.
   void AddBlockColumn(const float* k, int c, double* y) const {
     if (c < 0) return;
-    for (int i2 = 0; i2 < c; ++i2)
-      y[i2] += k[RowStart(i2) + static_cast<std::size_t>(c - i2 - 1)];
-    const float* row = k + RowStart(c);
-    for (int i2 = c + 1; i2 < n2_; ++i2) y[i2] += row[i2 - c - 1];
+    for (int i2 = 0; i2 < c; ++i2) y[i2] += *Upper(k, i2, c);
+    if (c + 1 < n2_) {
+      const float* row = Upper(k, c, c + 1) - (c + 1);  // row[i2] = K[c][i2]
+      for (int i2 = c + 1; i2 < n2_; ++i2) y[i2] += row[i2];
+    }
   }
 
   int n1_, n2_;
-  std::size_t block_;  // |E2| floats per G1 edge
-  TableBuffer table_;  // |E1| packed triangles
+  BlockLayout layout_;
+  TableBuffer table_;  // |E1| blocks of layout_.floats
   std::vector<double> diag_;
   std::vector<SparseEntry> rho_;
 };
