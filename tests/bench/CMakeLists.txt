@@ -10,6 +10,6 @@ function(roomcat_add_bench name)
 endfunction()
 
 # One fragment per area so areas do not edit each other's lines.
-foreach(area common sensor sim laser lmvg matching vision learning categorize eval service)
+foreach(area common sensor sim laser lmvg matching vision learning categorize baselines eval service)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake OPTIONAL)
 endforeach()

@@ -1,0 +1,205 @@
+#include "core/baselines/mozos_adaboost.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/baselines/ml_util.h"
+#include "core/baselines/training_set.h"
+#include "core/common/logging.h"
+#include "core/common/options.h"
+#include "core/laser/scan_view.h"
+
+namespace roomcat::baselines {
+namespace {
+
+Result<int> BoostType(const std::string& name) {
+  if (name == "discrete") return static_cast<int>(cv::ml::Boost::DISCRETE);
+  if (name == "real") return static_cast<int>(cv::ml::Boost::REAL);
+  if (name == "logit") return static_cast<int>(cv::ml::Boost::LOGIT);
+  if (name == "gentle") return static_cast<int>(cv::ml::Boost::GENTLE);
+  return InvalidArgumentError(
+      "mozos.boost_type must be discrete, real, logit or gentle, got '" + name +
+      "'");
+}
+
+constexpr int kRawFlags = static_cast<int>(cv::ml::StatModel::RAW_OUTPUT) |
+                          static_cast<int>(cv::ml::DTrees::PREDICT_SUM);
+
+}  // namespace
+
+Status MozosOptions::Validate() const {
+  RC_RETURN_IF_ERROR(features.Validate());
+  if (train_scan_stride < 1 || predict_scan_stride < 1) {
+    return InvalidArgumentError(
+        "mozos.train_scan_stride and predict_scan_stride must be >= 1");
+  }
+  if (max_train_scans_per_room < 0) {
+    return InvalidArgumentError(
+        "mozos.max_train_scans_per_room must be >= 0 (0 = all)");
+  }
+  RC_RETURN_IF_ERROR(BoostType(boost_type).status());
+  if (weak_count < 1)
+    return InvalidArgumentError("mozos.weak_count must be >= 1");
+  if (max_depth < 1)
+    return InvalidArgumentError("mozos.max_depth must be >= 1");
+  RC_RETURN_IF_ERROR(
+      CheckRange("mozos.weight_trim_rate", weight_trim_rate, 0, 1));
+  RC_RETURN_IF_ERROR(CheckPositive("mozos.score_scale", score_scale));
+  if (vote != "soft" && vote != "hard") {
+    return InvalidArgumentError("mozos.vote must be soft or hard, got '" +
+                                vote + "'");
+  }
+  return Status::Ok();
+}
+
+Result<std::unique_ptr<RoomClassifier>> MakeMozosAdaBoost(
+    const MozosOptions& options) {
+  RC_RETURN_IF_ERROR(options.Validate());
+  return std::unique_ptr<RoomClassifier>(
+      std::make_unique<MozosAdaBoost>(options));
+}
+
+Status MozosAdaBoost::Train(const std::vector<categorize::TrainingRoom>& rooms,
+                            const CategorySet& categories, ThreadPool* pool) {
+  RC_RETURN_IF_ERROR(
+      ValidateTrainingRooms(rooms, categories, "mozos-adaboost"));
+  // Features of the sampled scans, rooms in parallel.
+  std::vector<std::vector<std::vector<float>>> per_room(rooms.size());
+  std::vector<Status> status(rooms.size());
+  ParallelFor(pool, rooms.size(), [&](std::size_t r) {
+    const auto& scans = rooms[r].session->scans;
+    for (int i :
+         PickScans(static_cast<int>(scans.size()), options_.train_scan_stride,
+                   options_.max_train_scans_per_room)) {
+      auto f = ExtractScanFeatures(laser::ViewOf(scans[i]), options_.features);
+      if (!f.ok()) {
+        status[r] = f.status().WithContext("mozos-adaboost: room '" +
+                                           rooms[r].session->session_id +
+                                           "' scan " + std::to_string(i));
+        return;
+      }
+      if (!f->empty()) per_room[r].push_back(std::move(*f));
+    }
+  });
+  for (const Status& s : status) RC_RETURN_IF_ERROR(s);
+
+  std::vector<std::vector<float>> samples;
+  std::vector<CategoryId> labels;
+  std::vector<float> base_weights;
+  int skipped_rooms = 0;
+  for (std::size_t r = 0; r < rooms.size(); ++r) {
+    if (per_room[r].empty()) {
+      ++skipped_rooms;
+      continue;
+    }
+    const float w =
+        options_.weight_rooms_equally ? 1.0f / per_room[r].size() : 1.0f;
+    for (auto& f : per_room[r]) {
+      samples.push_back(std::move(f));
+      labels.push_back(rooms[r].category);
+      base_weights.push_back(w);
+    }
+  }
+  if (skipped_rooms > 0) {
+    Logger("core")->warn(
+        "mozos-adaboost: {} training rooms have no usable scan and are skipped",
+        skipped_rooms);
+  }
+  RC_ASSIGN_OR_RETURN(
+      std::vector<CategoryId> trained,
+      TrainableCategories(labels, categories, "mozos-adaboost"));
+  RC_ASSIGN_OR_RETURN(const int boost_type, BoostType(options_.boost_type));
+
+  const cv::Mat x = ToMat(samples);
+  // Samples for the sign check: a spread of at most 200.
+  cv::Mat probe;
+  for (int i = 0; i < x.rows; i += std::max(1, x.rows / 200))
+    probe.push_back(x.row(i));
+  std::vector<cv::Ptr<cv::ml::Boost>> models(trained.size());
+  std::vector<double> signs(trained.size(), 1.0);
+  std::vector<Status> train_status(trained.size());
+  ParallelFor(pool, trained.size(), [&](std::size_t k) {
+    const CategoryId c = trained[k];
+    cv::Mat y(x.rows, 1, CV_32S);
+    for (int i = 0; i < x.rows; ++i) y.at<int>(i) = labels[i] == c ? 1 : 0;
+    const std::vector<float> w =
+        OneVsRestWeights(base_weights, labels, c, options_.balance_classes);
+    train_status[k] = GuardOpenCv(
+        "mozos-adaboost: training '" + categories.name(c) + "'", [&] {
+          auto data =
+              cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, y, cv::noArray(),
+                                        cv::noArray(), cv::Mat(w, true));
+          auto boost = cv::ml::Boost::create();
+          boost->setBoostType(boost_type);
+          boost->setWeakCount(options_.weak_count);
+          boost->setMaxDepth(options_.max_depth);
+          boost->setWeightTrimRate(options_.weight_trim_rate);
+          boost->setUseSurrogates(false);
+          boost->setCVFolds(0);
+          if (!boost->train(data))
+            throw cv::Exception(0, "train returned false", "", "", 0);
+          signs[k] = RawOutputSign(*boost, probe, kRawFlags);
+          models[k] = boost;
+        });
+  });
+  for (const Status& s : train_status) RC_RETURN_IF_ERROR(s);
+
+  num_categories_ = categories.size();
+  trained_ = std::move(trained);
+  models_ = std::move(models);
+  signs_ = std::move(signs);
+  Logger("core")->debug(
+      "mozos-adaboost: {} scans of {} rooms, {} one-vs-rest models",
+      samples.size(), rooms.size() - skipped_rooms, models_.size());
+  return Status::Ok();
+}
+
+std::vector<double> MozosAdaBoost::ScanDistribution(
+    const std::vector<float>& features) const {
+  const cv::Mat row(1, static_cast<int>(features.size()), CV_32F,
+                    const_cast<float*>(features.data()));
+  std::vector<double> p(num_categories_, 0.0);
+  for (std::size_t k = 0; k < models_.size(); ++k) {
+    const double score =
+        signs_[k] * models_[k]->predict(row, cv::noArray(), kRawFlags);
+    p[trained_[k]] = Sigmoid(options_.score_scale * score);
+  }
+  return Normalized(std::move(p), trained_);
+}
+
+Result<std::vector<double>> MozosAdaBoost::PredictScan(
+    const sensor::LaserScan& scan) const {
+  if (models_.empty())
+    return FailedPreconditionError("mozos-adaboost: Predict before Train");
+  RC_ASSIGN_OR_RETURN(
+      auto f, ExtractScanFeatures(laser::ViewOf(scan), options_.features));
+  if (f.empty()) return std::vector<double>{};
+  std::vector<double> p;
+  RC_RETURN_IF_ERROR(
+      GuardOpenCv("mozos-adaboost: predict", [&] { p = ScanDistribution(f); }));
+  return p;
+}
+
+Result<std::vector<double>> MozosAdaBoost::Predict(
+    const sensor::RoomSession& session) const {
+  if (models_.empty())
+    return FailedPreconditionError("mozos-adaboost: Predict before Train");
+  std::vector<double> votes(num_categories_, 0.0);
+  int voters = 0;
+  for (int i : PickScans(static_cast<int>(session.scans.size()),
+                         options_.predict_scan_stride, 0)) {
+    auto p = PredictScan(session.scans[i]);
+    if (!p.ok()) return p.status().WithContext("scan " + std::to_string(i));
+    if (p->empty()) continue;
+    ++voters;
+    if (options_.vote == "hard") {
+      votes[std::max_element(p->begin(), p->end()) - p->begin()] += 1.0;
+    } else {
+      for (int c = 0; c < num_categories_; ++c) votes[c] += (*p)[c];
+    }
+  }
+  if (voters == 0) return Uniform(num_categories_);
+  return Normalized(std::move(votes), trained_);
+}
+
+}  // namespace roomcat::baselines
