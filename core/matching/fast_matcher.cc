@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <bit>
 #include <cfloat>
 #include <cmath>
 #include <cstdlib>
@@ -224,30 +225,52 @@ void DiagonalAndRho(const AffinityModel& model, std::vector<double>* diag,
   }
 }
 
-// Float storage for the edge-pair table, never zero-filled (every entry is
-// written by the table build) and, on Linux, backed by transparent huge
-// pages: at 100 x 100 nodes the table is ~100 MB, and zero-filling plus
+// Float storage, never zero-filled (every entry is written before it is
+// read), 64-byte aligned and, from 2 MB up on Linux, backed by transparent
+// huge pages: at 100 x 100 nodes the table is ~110 MB, and zero-filling plus
 // faulting it in 4 KB pages cost more than all products on it together
 // (perf, tests/bench/RESULTS.md).
+//
+// With `retain_bytes` > 0 a buffer of at most that size is taken from and
+// given back to a one-slot cache of the calling thread instead of the
+// allocator: in the batch API (one dictionary graph after another, tables of
+// a few MB) the page faults of fresh tables were ~20 % of the time and
+// serialize threads on the process's memory map. Match never nests on one
+// thread, so one slot per thread suffices.
 class TableBuffer {
  public:
-  explicit TableBuffer(std::size_t count) : count_(count) {
+  explicit TableBuffer(std::size_t count, std::size_t retain_bytes = 0)
+      : count_(count), retain_bytes_(retain_bytes) {
     if (count == 0) return;
     const std::size_t bytes = count * sizeof(float);
-    if (bytes >= kHugePage) {
-      const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
-      data_ = static_cast<float*>(std::aligned_alloc(kHugePage, rounded));
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-      // Advice only: without THP the buffer still works with small pages.
-      if (data_ != nullptr) madvise(data_, rounded, MADV_HUGEPAGE);
-#endif
-    } else {
-      // Whole cache lines: the kernels load aligned vectors.
-      data_ = static_cast<float*>(std::aligned_alloc(64, (bytes + 63) / 64 * 64));
+    if (bytes <= retain_bytes_ && slot_.bytes >= bytes) {
+      data_ = slot_.data;
+      bytes_ = slot_.bytes;
+      slot_.data = nullptr;
+      slot_.bytes = 0;
+      return;
     }
+    // A buffer that may be kept is rounded up to a power of two, so that a
+    // run of growing graph sizes reallocates a few times, not every time.
+    const std::size_t want =
+        bytes <= retain_bytes_ ? std::min(retain_bytes_, std::bit_ceil(bytes))
+                               : bytes;
+    const std::size_t align = want >= kHugePage ? kHugePage : 64;
+    bytes_ = (want + align - 1) / align * align;
+    data_ = static_cast<float*>(std::aligned_alloc(align, bytes_));
     if (data_ == nullptr) throw std::bad_alloc();
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    // Advice only: without THP the buffer still works with small pages.
+    if (align == kHugePage) madvise(data_, bytes_, MADV_HUGEPAGE);
+#endif
   }
-  ~TableBuffer() { std::free(data_); }
+  ~TableBuffer() {
+    if (data_ != nullptr && bytes_ <= retain_bytes_ && bytes_ > slot_.bytes) {
+      std::swap(data_, slot_.data);  // keep the larger buffer
+      slot_.bytes = bytes_;
+    }
+    std::free(data_);
+  }
   TableBuffer(const TableBuffer&) = delete;
   TableBuffer& operator=(const TableBuffer&) = delete;
 
@@ -257,9 +280,20 @@ class TableBuffer {
 
  private:
   static constexpr std::size_t kHugePage = std::size_t{2} << 20;
+  struct Slot {
+    ~Slot() { std::free(data); }
+    float* data = nullptr;
+    std::size_t bytes = 0;
+  };
+  static thread_local Slot slot_;
+
   std::size_t count_ = 0;
+  std::size_t retain_bytes_ = 0;
+  std::size_t bytes_ = 0;  // allocated
   float* data_ = nullptr;
 };
+
+thread_local TableBuffer::Slot TableBuffer::slot_;
 
 class EdgeTableOperator final : public AffinityOperator {
  public:
@@ -275,7 +309,9 @@ class EdgeTableOperator final : public AffinityOperator {
         n2_(model.n2()),
         layout_(n2_),
         table_(static_cast<std::size_t>(n1_) * (n1_ - 1) / 2 *
-               layout_.floats) {
+                   layout_.floats,
+               static_cast<std::size_t>(
+                   model.options().max_retained_table_bytes)) {
     DiagonalAndRho(model, &diag_, &rho_);
     const EdgeArrays e1 = UnorderedEdges(model.g1());
     // G2's edge attributes in block layout, so that one block is one F2Row.

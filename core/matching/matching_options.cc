@@ -46,6 +46,8 @@ Status MatchingOptions::Validate() const {
       CheckAtLeast("matching.ipfp_max_iterations", ipfp_max_iterations, 1),
       CheckPositive("matching.ipfp_tolerance", ipfp_tolerance),
       CheckAtLeast("matching.max_dense_entries", max_dense_entries, 1),
+      CheckAtLeast("matching.max_retained_table_bytes",
+                   max_retained_table_bytes, 0),
       pruning.Validate(),
   });
 }

@@ -63,6 +63,12 @@ struct MatchingOptions {
   // entries than this ((n1·n2)² doubles; 50 M = 400 MB).
   std::int64_t max_dense_entries = 50'000'000;
 
+  // The fast solver keeps, per thread, its largest exact table of at most
+  // this many bytes for the next match instead of freeing it (fresh tables'
+  // page faults were ~20 % of batch time at 33 nodes); 0 never keeps one.
+  // 32 MB covers tables up to about 72 x 72 nodes.
+  std::int64_t max_retained_table_bytes = 32 << 20;
+
   PruningOptions pruning;
 
   Status Validate() const;

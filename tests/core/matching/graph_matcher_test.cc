@@ -251,6 +251,66 @@ TEST(FastMatcherTest, AgreesWithReferenceWithoutPruning) {
   EXPECT_GT(rho_cases, 0) << "the seeds should exercise ρ";
 }
 
+// The exact table stores each G2 block as rows of whole 8-float vectors
+// starting at an aligned column; sizes around multiples of 8 and rows of
+// several vectors exercise the padding, which the small pairs above do not.
+TEST(FastMatcherTest, AgreesWithReferenceAcrossTableRowPadding) {
+  MatchingOptions o;
+  o.pruning.mode = PruningMode::kOff;
+  auto ref = Reference(o);
+  auto fast = Fast(o);
+  const std::pair<int, int> sizes[] = {{8, 8}, {9, 16}, {16, 17}, {23, 25},
+                                       {31, 33}, {40, 41}};
+  std::uint64_t seed = 300;
+  for (const auto& [n1, n2] : sizes) {
+    ++seed;
+    SCOPED_TRACE("seed " + std::to_string(seed) + ", " + std::to_string(n1) +
+                 " x " + std::to_string(n2));
+    const testing::RandomGraphOptions go{.extent = seed % 2 ? 2.0 : 5.0};
+    const Graph a = testing::RandomGraph(n1, seed, go);
+    const Graph b = testing::NoisyCopy(testing::RandomGraph(n2, seed, go),
+                                       {0.05, 0.1, 0.1, 0.05}, seed + 1);
+    const MatchResult r = MatchOrDie(*ref, a, b);
+    const MatchResult f = MatchOrDie(*fast, a, b);
+    EXPECT_NEAR(f.psi, r.psi, 1e-6);
+    EXPECT_EQ(f.assignment, r.assignment);
+  }
+}
+
+// The fast solver keeps its table buffer per thread for the next match
+// (max_retained_table_bytes); stale contents from a larger or smaller
+// earlier pair must never leak into the answer.
+TEST(FastMatcherTest, ReusedTableBufferGivesTheAnswerOfAFreshOne) {
+  MatchingOptions fresh_options;
+  fresh_options.pruning.mode = PruningMode::kOff;
+  fresh_options.max_retained_table_bytes = 0;
+  MatchingOptions reuse_options = fresh_options;
+  reuse_options.max_retained_table_bytes = 64 << 20;
+  auto fresh = Fast(fresh_options);
+  auto reuse = Fast(reuse_options);
+  // Large, small, large again, then sizes in between: every buffer but the
+  // first is a reused one holding another pair's values.
+  for (int n : {30, 9, 30, 17, 26, 30}) {
+    SCOPED_TRACE("seed " + std::to_string(400 + n) + ", n=" +
+                 std::to_string(n));
+    const Graph a = testing::RandomGraph(n, 400 + n);
+    const Graph b = testing::NoisyCopy(testing::RandomGraph(n + 2, 500 + n),
+                                       {0.05, 0.1, 0.1, 0.05}, 600 + n);
+    const MatchResult f = MatchOrDie(*fresh, a, b);
+    const MatchResult r = MatchOrDie(*reuse, a, b);
+    EXPECT_EQ(r.psi, f.psi);
+    EXPECT_EQ(r.assignment, f.assignment);
+    EXPECT_EQ(r.power_iterations, f.power_iterations);
+  }
+}
+
+TEST(FastMatcherTest, RejectsNegativeRetainedTableBytes) {
+  MatchingOptions o;
+  o.max_retained_table_bytes = -1;
+  EXPECT_THAT(MakeFastMatcher(o).status().message(),
+              HasSubstr("max_retained_table_bytes"));
+}
+
 TEST(FastMatcherTest, PruningKeepsIdenticalGraphsAtOneAndSaysSo) {
   MatchingOptions o;
   o.pruning.mode = PruningMode::kOn;
