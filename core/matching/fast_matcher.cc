@@ -104,59 +104,77 @@ constexpr int kLanes = 8;
 
 // Layout of one table block: the strict upper triangle of the symmetric
 // n2 x n2 block K (zero diagonal), row i2 stored from column 8⌊(i2+1)/8⌋ to
-// the padded width, zeros where j2 <= i2 or j2 >= n2. Every row is whole
-// aligned vectors that line up with the same columns of x and y, so loads
-// and stores are aligned and a store is always re-read at the same address
-// (no store-forwarding stalls); ~17 % more floats than a tight triangle at
-// 100 nodes, half of a full square.
+// column n2 − 1, zeros where j2 <= i2. Row starts line up with whole vectors
+// of x and y, so those loads and stores are aligned and a store is always
+// re-read at the same address (no store-forwarding stalls); the table loads
+// are unaligned and the last vector of a row, which runs into the next row,
+// is masked. ~10 % more floats than a tight triangle at 100 nodes, ~60 % at
+// 33, half of a full square.
 struct BlockLayout {
   explicit BlockLayout(int n2_in)
       : n2(n2_in), padded((n2_in + kLanes - 1) / kLanes * kLanes) {
     for (int i2 = 0; i2 + 1 < n2; ++i2) {
       start.push_back((i2 + 1) / kLanes * kLanes);
       offset.push_back(floats);
-      floats += static_cast<std::size_t>(padded - start.back());
+      floats += static_cast<std::size_t>(n2 - start.back());
     }
   }
   int n2;
-  int padded;                        // n2 rounded up to whole vectors
-  std::vector<int> start;            // first stored column of row i2
-  std::vector<std::size_t> offset;   // of row i2 within the block
-  std::size_t floats = 0;            // per block, a multiple of kLanes
+  int padded;                       // n2 rounded up to whole vectors
+  std::vector<int> start;           // first stored column of row i2
+  std::vector<std::size_t> offset;  // of row i2 within the block
+  std::size_t floats = 0;           // per block
 };
+
+typedef std::int32_t Int8 __attribute__((vector_size(32)));
+// An unaligned view of eight floats.
+typedef float Float8U __attribute__((vector_size(32), __may_alias__, aligned(4)));
 
 // The M·x contributions of one table block K (G1 edge {i1, j1}; K[i2][j2] =
 // f2 of that edge and G2 edge {i2, j2}), stored as BlockLayout says: every
 // stored value serves four products,
 //   y[i1,i2] += K x[j1,j2] and y[i1,j2] += K x[j1,i2]   (ya, xb)
 //   y[j1,i2] += K x[i1,j2] and y[j1,j2] += K x[i1,i2]   (yb, xa).
-// x rows and the scratch ta, tb, da, db have layout.padded entries, x zero
-// past n2. Sums within the block are in float (at most n2 terms per output,
-// as the dense block rows were); blocks add up in double.
+// x rows and the scratch ta, tb, da, db have layout.padded entries, aligned;
+// up to 7 floats past the block's end are read (and masked). Sums within the
+// block are in float (at most n2 terms per output, as the dense block rows
+// were); blocks add up in double.
 ROOMCAT_SIMD_CLONES
 void BlockProduct(const float* __restrict k, const BlockLayout& layout,
                   const float* __restrict xa, const float* __restrict xb,
                   double* __restrict ya, double* __restrict yb,
                   float* __restrict ta, float* __restrict tb,
                   float* __restrict da, float* __restrict db) {
-  const int n2 = layout.n2, padded = layout.padded;
-  // Vector views of the aligned arrays (no helper functions: passing
-  // Float8 by value would change the ABI between the clones).
-  const auto* kv = reinterpret_cast<const Float8*>(k);
+  const int n2 = layout.n2;
+  // Vector views (no helper functions: passing Float8 by value would change
+  // the ABI between the clones).
   const auto* xav = reinterpret_cast<const Float8*>(xa);
   const auto* xbv = reinterpret_cast<const Float8*>(xb);
   auto* tav = reinterpret_cast<Float8*>(ta);
   auto* tbv = reinterpret_cast<Float8*>(tb);
   const Float8 zero = {};
-  for (int v = 0; v < padded / kLanes; ++v) tav[v] = tbv[v] = zero;
+  const int full = n2 / kLanes;  // vectors wholly inside columns [0, n2)
+  const Int8 lanes = {0, 1, 2, 3, 4, 5, 6, 7};
+  const Int8 tail_mask = lanes < (n2 - full * kLanes);
+  for (int v = 0; v < layout.padded / kLanes; ++v) tav[v] = tbv[v] = zero;
   for (int i2 = 0; i2 + 1 < n2; ++i2) {
-    const int first = layout.start[i2] / kLanes, end = padded / kLanes;
+    const int s = layout.start[i2];
     // row[v] = K[i2][8v … 8v+7]
-    const Float8* row = kv + layout.offset[i2] / kLanes - first;
+    const Float8U* row =
+        reinterpret_cast<const Float8U*>(k + layout.offset[i2] - s);
     const Float8 bxa = zero + xa[i2], bxb = zero + xb[i2];
     Float8 sa = zero, sb = zero;
-    for (int v = first; v < end; ++v) {
+    int v = s / kLanes;
+    for (; v < full; ++v) {
       const Float8 w = row[v];
+      sa += w * xbv[v];
+      sb += w * xav[v];
+      tav[v] += w * bxb;
+      tbv[v] += w * bxa;
+    }
+    if (v * kLanes < n2) {  // the partial last vector: mask the next row off
+      const Float8 w = reinterpret_cast<Float8>(
+          reinterpret_cast<Int8>(static_cast<Float8>(row[v])) & tail_mask);
       sa += w * xbv[v];
       sb += w * xav[v];
       tav[v] += w * bxb;
@@ -309,7 +327,8 @@ class EdgeTableOperator final : public AffinityOperator {
         n2_(model.n2()),
         layout_(n2_),
         table_(static_cast<std::size_t>(n1_) * (n1_ - 1) / 2 *
-                   layout_.floats,
+                       layout_.floats +
+                   kLanes,  // BlockProduct reads past the last row
                static_cast<std::size_t>(
                    model.options().max_retained_table_bytes)) {
     DiagonalAndRho(model, &diag_, &rho_);
@@ -334,6 +353,8 @@ class EdgeTableOperator final : public AffinityOperator {
             inv2.data(), a2.data(), v2.data(), mask.data(), m, p,
             table_.data() + r * m);
     }
+    std::fill(table_.data() + e1.d.size() * m,
+              table_.data() + table_.size(), 0.0f);
   }
 
   void Multiply(const std::vector<double>& x,
