@@ -355,6 +355,26 @@ class EdgeTableOperator final : public AffinityOperator {
     }
     std::fill(table_.data() + e1.d.size() * m,
               table_.data() + table_.size(), 0.0f);
+    // For MultiplyAssignment: G2's edges to each node c (row c = the edges
+    // {i2, c}, attributes taken in the i2 < c order the table used, masked
+    // at i2 = c), and G1's edges.
+    const std::size_t nn = static_cast<std::size_t>(n2_) * n2_;
+    col_d_.assign(nn, 1.0f), col_inv_.assign(nn, 1.0f);
+    col_a_.assign(nn, 0.0f), col_v_.assign(nn, 0.0f), col_mask_.assign(nn, 0.0f);
+    for (int c = 0; c < n2_; ++c) {
+      for (int i2 = 0; i2 < n2_; ++i2) {
+        if (i2 == c) continue;
+        const int lo = std::min(i2, c), hi = std::max(i2, c);
+        const std::size_t q = static_cast<std::size_t>(c) * n2_ + i2;
+        col_d_[q] = static_cast<float>(g2.D(lo, hi));
+        col_inv_[q] = 1.0f / std::max(col_d_[q], FLT_MIN);
+        col_a_[q] = static_cast<float>(g2.A(lo, hi));
+        col_v_[q] = g2.V(lo, hi) ? 1.0f : 0.0f;
+        col_mask_[q] = 1.0f;
+      }
+    }
+    e1_ = e1;
+    params_ = p;
   }
 
   void Multiply(const std::vector<double>& x,
@@ -390,8 +410,10 @@ class EdgeTableOperator final : public AffinityOperator {
     for (const SparseEntry& s : rho_) (*y)[s.a] += s.w * x[s.b];
   }
 
-  // M·b touches one column of each block: O(|E1| · n2) instead of O(|E1| ·
-  // n2²).
+  // M·b needs one column of each block, O(|E1| · n2) values. Gathering them
+  // from the table touches a cache line per value; computing them again
+  // from the edge attributes (the same F2Row on the same floats, added in
+  // the same order, so the same y) is ~4x cheaper.
   void MultiplyAssignment(const std::vector<int>& col, int n2,
                           std::vector<double>* y) const override {
     y->assign(diag_.size(), 0.0);
@@ -404,12 +426,20 @@ class EdgeTableOperator final : public AffinityOperator {
       const int i1 = static_cast<int>(s.b / n2);
       if (col[i1] == static_cast<int>(s.b % n2)) (*y)[s.a] += s.w;
     }
-    std::size_t r = 0;
+    std::vector<float> f(static_cast<std::size_t>(n2_));
     for (int i1 = 0; i1 < n1_; ++i1) {
-      for (int j1 = i1 + 1; j1 < n1_; ++j1, ++r) {
-        const float* k = table_.data() + r * layout_.floats;
-        AddBlockColumn(k, col[j1], y->data() + Row(i1));  // b = (j1, col[j1])
-        AddBlockColumn(k, col[i1], y->data() + Row(j1));  // b = (i1, col[i1])
+      double* yr = y->data() + Row(i1);
+      for (int j1 = 0; j1 < n1_; ++j1) {
+        const int c = col[j1];
+        if (j1 == i1 || c < 0) continue;
+        // b = (j1, c): y[i1, i2] += f2({i1, j1}, {i2, c}), i2 != c.
+        const std::size_t e = UnorderedIndex(std::min(i1, j1), std::max(i1, j1));
+        const std::size_t q = static_cast<std::size_t>(c) * n2_;
+        F2Row(e1_.d[e], e1_.inv_d[e], e1_.angle[e], e1_.vis[e],
+              col_d_.data() + q, col_inv_.data() + q, col_a_.data() + q,
+              col_v_.data() + q, col_mask_.data() + q,
+              static_cast<std::size_t>(n2_), params_, f.data());
+        for (int i2 = 0; i2 < n2_; ++i2) yr[i2] += f[i2];
       }
     }
   }
@@ -422,25 +452,19 @@ class EdgeTableOperator final : public AffinityOperator {
 
  private:
   std::size_t Row(int i1) const { return static_cast<std::size_t>(i1) * n2_; }
-  // K[i2][c] for i2 < c, as BlockLayout stores it.
-  const float* Upper(const float* k, int i2, int c) const {
-    return k + layout_.offset[i2] + (c - layout_.start[i2]);
-  }
-
-  // y[i2] += K[i2][c] for all i2 != c: above the diagonal K[i2][c] is in row
-  // i2 at column c; below it is row c, contiguous.
-  void AddBlockColumn(const float* k, int c, double* y) const {
-    if (c < 0) return;
-    for (int i2 = 0; i2 < c; ++i2) y[i2] += *Upper(k, i2, c);
-    if (c + 1 < n2_) {
-      const float* row = Upper(k, c, c + 1) - (c + 1);  // row[i2] = K[c][i2]
-      for (int i2 = c + 1; i2 < n2_; ++i2) y[i2] += row[i2];
-    }
+  // Index of G1 edge {i, j}, i < j, in UnorderedEdges order.
+  std::size_t UnorderedIndex(int i, int j) const {
+    return static_cast<std::size_t>(i) * n1_ -
+           static_cast<std::size_t>(i) * (i + 1) / 2 +
+           static_cast<std::size_t>(j - i - 1);
   }
 
   int n1_, n2_;
   BlockLayout layout_;
   TableBuffer table_;  // |E1| blocks of layout_.floats
+  EdgeArrays e1_;
+  std::vector<float> col_d_, col_inv_, col_a_, col_v_, col_mask_;  // n2 x n2
+  F2Params params_{};
   std::vector<double> diag_;
   std::vector<SparseEntry> rho_;
 };
