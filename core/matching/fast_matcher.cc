@@ -38,11 +38,13 @@
 namespace roomcat::matching {
 namespace {
 
-// Function multi-versioning: x86-64-v3 (AVX2 + FMA) where the CPU has it,
-// baseline x86-64 otherwise, chosen at load time (the binary stays portable).
+// Function multi-versioning: x86-64-v4 (AVX-512: 16-lane F2Row exps) or
+// x86-64-v3 (AVX2 + FMA) where the CPU has it, baseline x86-64 otherwise,
+// chosen at load time (the binary stays portable). The clones may differ in
+// float rounding of M·x, never in how ψ is scored.
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
 #define ROOMCAT_SIMD_CLONES \
-  __attribute__((target_clones("arch=x86-64-v3", "default")))
+  __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define ROOMCAT_SIMD_CLONES
 #endif
