@@ -23,6 +23,22 @@ set(ROOMCAT_CORE_AREAS "sensor;sim;laser;lmvg;matching;vision;learning;categoriz
 set(ROOMCAT_SANITIZE "" CACHE STRING
     "Sanitizers, comma separated: address, undefined, thread (thread excludes address)")
 
+option(ROOMCAT_BUILD_FUZZERS
+       "Build the libFuzzer targets in tests/fuzz (clang only; implies address,undefined)" OFF)
+if(ROOMCAT_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "ROOMCAT_BUILD_FUZZERS needs clang (libFuzzer); e.g. CXX=clang++-14")
+  endif()
+  if(NOT ROOMCAT_BUILD_TESTS)
+    message(FATAL_ERROR "ROOMCAT_BUILD_FUZZERS needs ROOMCAT_BUILD_TESTS (tests/fuzz)")
+  endif()
+  if(NOT ROOMCAT_SANITIZE)
+    set(ROOMCAT_SANITIZE "address,undefined")
+  endif()
+  # Coverage instrumentation everywhere; only the fuzz targets link libFuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 if(ROOMCAT_SANITIZE)
   if(ROOMCAT_SANITIZE MATCHES "thread" AND ROOMCAT_SANITIZE MATCHES "address")
     message(FATAL_ERROR "ROOMCAT_SANITIZE: 'thread' cannot be combined with 'address'")

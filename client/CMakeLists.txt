@@ -32,3 +32,13 @@ if(TARGET roomcat_core_categorize AND TARGET roomcat_core_sim)
   target_link_libraries(roomcat PRIVATE roomcat_cli_model)
   target_compile_definitions(roomcat PRIVATE ROOMCAT_CLI_MODEL=1)
 endif()
+# `roomcat load` (issue 10): a bounded load generator; reads dataset rooms
+# when the simulator's reader is built, generates laser-only rooms otherwise.
+add_library(roomcat_cli_load load_command.cc)
+roomcat_target_defaults(roomcat_cli_load)
+target_link_libraries(roomcat_cli_load PUBLIC roomcat_client)
+if(TARGET roomcat_core_sim AND TARGET roomcat_core_sensor)
+  target_link_libraries(roomcat_cli_load PRIVATE roomcat_core_sim roomcat_core_sensor)
+  target_compile_definitions(roomcat_cli_load PRIVATE ROOMCAT_LOAD_DATASET=1)
+endif()
+target_link_libraries(roomcat PRIVATE roomcat_cli_load)

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "client/cli_commands.h"
+#include "client/load_command.h"
 #include "client/roomcat_client.h"
 #include "client/server_commands.h"
 #if ROOMCAT_CLI_MODEL
@@ -34,6 +35,7 @@ void PrintUsage(std::ostream& out) {
          "  categorize ...     stream rooms (dataset folders) and print the answers\n"
          "  upload ...         send labelled rooms to the server's training store\n"
          "  retrain [--activate]  train a new dictionary version on the stored rooms\n"
+         "  load ...           bounded load test: concurrent sessions, latency, errors\n"
          "\n"
          "Offline tools (no server needed):\n"
          "  train ...          learn a dictionary file from a dataset\n";
@@ -96,6 +98,7 @@ int main(int argc, char** argv) {
   if (command == "health") return roomcat::client::RunHealth(options, args);
   if (command == "dict") return roomcat::client::RunDict(options, args);
   if (command == "watch") return roomcat::client::RunWatch(options, args);
+  if (command == "load") return roomcat::client::RunLoadCommand(options, args);
 #if ROOMCAT_CLI_MODEL
   if (command == "categorize") return roomcat::client::RunCategorize(options, args);
   if (command == "train") return roomcat::client::RunTrain(args);

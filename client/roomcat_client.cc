@@ -37,6 +37,9 @@ Result<std::unique_ptr<RoomcatClient>> RoomcatClient::Connect(const ClientOption
   }
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(-1);  // the server bounds what it sends
+  // A name resolving to several replicas (dns:///roomcat:50051, the headless
+  // Service of deploy/k8s) spreads calls over all of them (SPEC §12).
+  args.SetLoadBalancingPolicyName("round_robin");
   auto channel = grpc::CreateCustomChannel(options.address, creds, args);
   return std::make_unique<RoomcatClient>(std::move(channel), options);
 }

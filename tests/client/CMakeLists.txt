@@ -5,3 +5,6 @@ target_compile_definitions(roomcat_cli_test PRIVATE
     ROOMCATD_BIN="$<TARGET_FILE:roomcatd>"
     ROOMCAT_BIN="$<TARGET_FILE:roomcat>")
 add_dependencies(roomcat_cli_test roomcatd roomcat)
+roomcat_add_test(roomcat_load_command_test
+  SOURCES load_command_test.cc
+  DEPS roomcat_cli_load roomcat_server_lib roomcat_core_sensor)

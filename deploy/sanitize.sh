@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Sanitizer builds and runs (issue 10). Not part of CI (deploy/test.sh): a
+# sanitized build of everything takes longer on two cores than CI's budget.
+#
+#   deploy/sanitize.sh [asan|tsan|all]        (default all)
+#   asan: -DROOMCAT_SANITIZE=address,undefined in build-asan/, the whole test
+#         suite (ctest), halting on the first UBSan report;
+#   tsan: -DROOMCAT_SANITIZE=thread in build-tsan/, the server tests and the
+#         thread-pool tests (the concurrent code), compute threads included.
+# Environment: CXX/CC (compiler, default the system one), SANITIZE_JOBS (2),
+#   ASAN_BUILD_DIR / TSAN_BUILD_DIR, SANITIZE_CMAKE_ARGS (extra configure
+#   arguments, e.g. -DROOMCAT_BUILD_FUZZERS=ON with clang to share the build
+#   with deploy/fuzz.sh), SANITIZE_TESTS (ctest -R regex to narrow a run).
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+mode=${1:-all}
+jobs=${SANITIZE_JOBS:-2}
+read -r -a extra <<<"${SANITIZE_CMAKE_ARGS:-}"
+
+configure() {  # dir sanitizers
+  echo "[sanitize] configuring $1 with ROOMCAT_SANITIZE=$2"; mkdir -p "$1"
+  cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROOMCAT_BUILD_TESTS=ON \
+    -DROOMCAT_SANITIZE="$2" -DROOMCAT_WERROR=OFF "${extra[@]}" >"$1/roomcat.configure.log" 2>&1 \
+    || { cat "$1/roomcat.configure.log" >&2; exit 1; }
+}
+
+run_asan() {
+  local dir=${ASAN_BUILD_DIR:-build-asan}
+  configure "$dir" address,undefined
+  echo "[sanitize] building $dir (everything; this takes a long while on 2 cores)"
+  cmake --build "$dir" -j"$jobs"
+  echo "[sanitize] ASan + UBSan: the test suite"
+  ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:detect_stack_use_after_return=1:strict_string_checks=1} \
+  UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
+    ctest --test-dir "$dir" --output-on-failure -j"$jobs" --timeout 1800 \
+      ${SANITIZE_TESTS:+-R "$SANITIZE_TESTS"}
+}
+
+run_tsan() {
+  local dir=${TSAN_BUILD_DIR:-build-tsan}
+  configure "$dir" thread
+  echo "[sanitize] building $dir (server and thread-pool tests)"
+  cmake --build "$dir" -j"$jobs" --target roomcat_core_common_test roomcat_server_test
+  echo "[sanitize] TSan: server and thread-pool tests"
+  TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1} \
+    ctest --test-dir "$dir" --output-on-failure -j1 --timeout 1800 \
+      -R "${SANITIZE_TESTS:-^(ThreadPool|Server|Session|DictionaryRpc|Config|Auth)}"
+}
+
+case "$mode" in
+  asan) run_asan ;;
+  tsan) run_tsan ;;
+  all) run_asan; run_tsan ;;
+  *) echo "usage: deploy/sanitize.sh [asan|tsan|all]" >&2; exit 2 ;;
+esac
+echo "[sanitize] $mode: done, no sanitizer report"
