@@ -1,0 +1,22 @@
+roomcat_core_library(roomcat_core_eval
+  SOURCES
+    cross_validation.cc
+    features.cc
+    folds.cc
+    fusion_eval.cc
+    metrics.cc
+    plots.cc
+    psi_cache.cc
+    report.cc
+  DEPS
+    roomcat_core_categorize
+    roomcat_core_common
+    roomcat_core_laser
+    roomcat_core_learning
+    roomcat_core_lmvg
+    roomcat_core_matching
+    roomcat_core_sim
+    roomcat_core_vision
+    roomcat_proto_msgs
+    ZLIB::ZLIB
+)

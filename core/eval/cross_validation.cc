@@ -1,0 +1,256 @@
+#include "core/eval/cross_validation.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+
+#include "core/learning/category_members.h"
+
+namespace roomcat::eval {
+namespace {
+
+constexpr float kNone = -std::numeric_limits<float>::infinity();
+
+}  // namespace
+
+Result<std::vector<Distribution>> LaserTrainPredict(const LaserData& data,
+                                                    const std::vector<int>& train_rooms,
+                                                    const std::vector<int>& test_rooms,
+                                                    categorize::DictionaryMethod method,
+                                                    const categorize::TrainerOptions& options,
+                                                    LaserModelStats* stats) {
+  if (data.psi == nullptr) return InvalidArgumentError("laser data without ψ");
+  const int k = data.num_categories;
+  std::vector<char> is_train(data.room_label.size(), 0);
+  for (int r : train_rooms) is_train[r] = 1;
+  for (int r : test_rooms) {
+    if (is_train[r]) {
+      return InvalidArgumentError("room " + std::to_string(r) + " is in both train and test");
+    }
+  }
+  // Training LMVGs grouped by the categories that have any (MCABE and AP
+  // need every category they see to be non-empty).
+  std::vector<std::vector<learning::ElementId>> by_category(k);
+  for (int g = 0; g < static_cast<int>(data.graph_room.size()); ++g) {
+    if (is_train[data.graph_room[g]]) by_category[data.room_label[data.graph_room[g]]].push_back(g);
+  }
+  learning::CategoryMembers members;
+  std::vector<CategoryId> present;
+  for (int c = 0; c < k; ++c) {
+    if (!by_category[c].empty()) {
+      members.members.push_back(by_category[c]);
+      present.push_back(c);
+    }
+  }
+  if (present.empty()) return FailedPreconditionError("no training LMVG in this fold");
+  std::vector<std::vector<learning::ElementId>> exemplars(k);
+  RC_ASSIGN_OR_RETURN(learning::CategoryMembers chosen,
+                      categorize::SelectDictionary(method, *data.psi, members, options,
+                                                   /*vision=*/false, /*pool=*/nullptr));
+  int total = 0;
+  for (int i = 0; i < chosen.num_categories(); ++i) {
+    exemplars[present[i]] = chosen.members[i];
+    total += static_cast<int>(chosen.members[i].size());
+  }
+  if (stats) {
+    stats->training_lmvgs = members.total();
+    stats->exemplars = total;
+  }
+
+  std::vector<Distribution> out;
+  for (int r : test_rooms) {
+    std::vector<Distribution> votes;
+    for (int g = 0; g < static_cast<int>(data.graph_room.size()); ++g) {
+      if (data.graph_room[g] != r) continue;
+      std::vector<std::vector<double>> psi(k);
+      for (int c = 0; c < k; ++c) {
+        psi[c].resize(exemplars[c].size());
+        RC_RETURN_IF_ERROR(data.psi->Affinities(g, exemplars[c], psi[c]));
+      }
+      RC_ASSIGN_OR_RETURN(Distribution d, categorize::LaserPartDistribution(psi));
+      votes.push_back(std::move(d));
+    }
+    RC_ASSIGN_OR_RETURN(Distribution room, categorize::SoftVote(votes, k));
+    out.push_back(std::move(room));
+  }
+  return out;
+}
+
+Result<VisionNeighbours> VisionNeighbours::Compute(const VisionData& data,
+                                                   const std::vector<int>& group_of_room,
+                                                   ThreadPool* pool) {
+  const int n = static_cast<int>(data.parts.rows());
+  const int k = data.num_categories;
+  if (static_cast<int>(data.part_room.size()) != n) {
+    return InvalidArgumentError("part_room does not match the parts");
+  }
+  VisionNeighbours nn;
+  nn.n_ = n;
+  nn.k_ = k;
+  nn.value_.assign(static_cast<size_t>(n) * k * 2, kNone);
+  nn.group_.assign(static_cast<size_t>(n) * k * 2, -1);
+  if (n == 0) return nn;
+  std::vector<int> group(n), label(n);
+  for (int i = 0; i < n; ++i) {
+    group[i] = group_of_room[data.part_room[i]];
+    label[i] = data.room_label[data.part_room[i]];
+  }
+  const Eigen::VectorXf sq = data.parts.rowwise().squaredNorm();
+  constexpr int kBlock = 256;
+  const int blocks = (n + kBlock - 1) / kBlock;
+  ParallelFor(pool, static_cast<size_t>(blocks), [&](size_t b) {
+    const int begin = static_cast<int>(b) * kBlock;
+    const int rows = std::min(kBlock, n - begin);
+    // Squared distances of this block's parts to all parts.
+    Eigen::MatrixXf dot = data.parts.middleRows(begin, rows) * data.parts.transpose();
+    for (int a = 0; a < rows; ++a) {
+      const int i = begin + a;
+      float* val = &nn.value_[static_cast<size_t>(i) * k * 2];
+      int* grp = &nn.group_[static_cast<size_t>(i) * k * 2];
+      for (int j = 0; j < n; ++j) {
+        const int gj = group[j];
+        if (gj == group[i]) continue;
+        const float d2 = std::max(0.0f, sq[i] + sq[j] - 2.0f * dot(a, j));
+        const float v = -std::sqrt(d2);
+        float* cv = val + 2 * label[j];
+        int* cg = grp + 2 * label[j];
+        if (v > cv[0]) {
+          if (cg[0] != gj) {  // the old best moves down (it is another group)
+            cv[1] = cv[0];
+            cg[1] = cg[0];
+          }
+          cv[0] = v;
+          cg[0] = gj;
+        } else if (v > cv[1] && gj != cg[0]) {
+          cv[1] = v;
+          cg[1] = gj;
+        }
+      }
+    }
+  });
+  return nn;
+}
+
+float VisionNeighbours::Best(int part, CategoryId c, int excluded_group) const {
+  const size_t o = (static_cast<size_t>(part) * k_ + c) * 2;
+  if (group_[o] >= 0 && group_[o] != excluded_group) return value_[o];
+  if (group_[o + 1] >= 0 && group_[o + 1] != excluded_group) return value_[o + 1];
+  return kNone;
+}
+
+Result<double> VisionTemperature(const VisionData& data, const VisionNeighbours& nn,
+                                 const std::vector<int>& group_of_room, int excluded_group,
+                                 const vision::TemperatureCalibrationOptions& options) {
+  const int k = data.num_categories;
+  std::vector<int> rows;
+  for (int i = 0; i < nn.num_parts(); ++i) {
+    if (group_of_room[data.part_room[i]] != excluded_group) rows.push_back(i);
+  }
+  if (rows.empty()) return FailedPreconditionError("no training part to calibrate τ on");
+  Eigen::MatrixXf best(static_cast<int>(rows.size()), k);
+  std::vector<CategoryId> labels(rows.size());
+  for (size_t r = 0; r < rows.size(); ++r) {
+    labels[r] = data.room_label[data.part_room[rows[r]]];
+    for (int c = 0; c < k; ++c) best(static_cast<int>(r), c) = nn.Best(rows[r], c, excluded_group);
+  }
+  RC_ASSIGN_OR_RETURN(vision::TemperatureCalibration cal,
+                      vision::CalibrateTemperature(best, labels, options));
+  return cal.temperature;
+}
+
+Result<Distribution> VisionPredict(const VisionData& data, const VisionNeighbours& nn, int room,
+                                   int excluded_group, double temperature) {
+  const int k = data.num_categories;
+  // Per image: the soft vote of its parts (CategorizeImage); per room: of its
+  // images (VoteRoom).
+  std::vector<std::vector<double>> images;
+  std::vector<double> sum(k, 0.0);
+  int current = -1, parts_in_image = 0;
+  auto close_image = [&] {
+    if (parts_in_image == 0) return;
+    double total = 0;
+    for (double v : sum) total += v;
+    for (double& v : sum) v /= total;
+    images.push_back(sum);
+    sum.assign(k, 0.0);
+    parts_in_image = 0;
+  };
+  Eigen::RowVectorXf row(k);
+  for (int i = 0; i < nn.num_parts(); ++i) {
+    if (data.part_room[i] != room) continue;
+    if (data.part_image[i] != current) {
+      close_image();
+      current = data.part_image[i];
+    }
+    for (int c = 0; c < k; ++c) row[c] = nn.Best(i, c, excluded_group);
+    const std::vector<double> p = vision::TemperatureSoftmax(row, temperature);
+    for (int c = 0; c < k; ++c) sum[c] += p[c];
+    ++parts_in_image;
+  }
+  close_image();
+  if (images.empty()) return Distribution::Unavailable(k);
+  RC_ASSIGN_OR_RETURN(std::vector<double> p, vision::VoteRoom(images));
+  return Distribution{std::move(p), true};
+}
+
+Result<CvRun> LaserCrossValidate(const LaserData& data, const std::vector<Fold>& folds,
+                                 categorize::DictionaryMethod method,
+                                 const categorize::TrainerOptions& options, ThreadPool* pool,
+                                 const std::function<void(int, int)>& progress) {
+  CvRun run;
+  run.folds = static_cast<int>(folds.size());
+  run.rooms.assign(data.room_label.size(), Distribution::Unavailable(data.num_categories));
+  std::vector<Status> status(folds.size());
+  std::vector<int64_t> exemplars(folds.size(), 0);
+  std::mutex mutex;
+  int done = 0;
+  // Folds in parallel; each fold's selection runs on its thread alone.
+  ParallelFor(pool, folds.size(), [&](size_t f) {
+    LaserModelStats stats;
+    auto d = LaserTrainPredict(data, folds[f].train, folds[f].test, method, options, &stats);
+    if (!d.ok()) {
+      status[f] = d.status().WithContext("fold " + std::to_string(f));
+      return;
+    }
+    for (size_t t = 0; t < folds[f].test.size(); ++t) run.rooms[folds[f].test[t]] = (*d)[t];
+    exemplars[f] = stats.exemplars;
+    std::lock_guard<std::mutex> lock(mutex);
+    if (progress) progress(++done, static_cast<int>(folds.size()));
+  });
+  for (const Status& s : status) RC_RETURN_IF_ERROR(s);
+  for (int64_t e : exemplars) run.exemplars_total += e;
+  return run;
+}
+
+Result<CvRun> VisionCrossValidate(const VisionData& data, const VisionNeighbours& nn,
+                                  const std::vector<int>& group_of_room,
+                                  const std::vector<Fold>& folds, ThreadPool* pool) {
+  CvRun run;
+  run.folds = static_cast<int>(folds.size());
+  run.rooms.assign(data.room_label.size(), Distribution::Unavailable(data.num_categories));
+  run.temperature.assign(folds.size(), 0.0);
+  std::vector<Status> status(folds.size());
+  ParallelFor(pool, folds.size(), [&](size_t f) {
+    auto tau = VisionTemperature(data, nn, group_of_room, folds[f].group);
+    if (!tau.ok()) {
+      status[f] = tau.status().WithContext("fold " + std::to_string(f));
+      return;
+    }
+    run.temperature[f] = *tau;
+    for (int r : folds[f].test) {
+      // The room's own group is the held-out one: excluded by construction.
+      auto d = VisionPredict(data, nn, r, -1, *tau);
+      if (!d.ok()) {
+        status[f] = d.status();
+        return;
+      }
+      run.rooms[r] = *d;
+    }
+  });
+  for (const Status& s : status) RC_RETURN_IF_ERROR(s);
+  return run;
+}
+
+}  // namespace roomcat::eval

@@ -1,0 +1,119 @@
+#ifndef ROOMCAT_CORE_EVAL_CROSS_VALIDATION_H_
+#define ROOMCAT_CORE_EVAL_CROSS_VALIDATION_H_
+
+// Cross-validated room categorization on precomputed features (SPEC §11):
+// every fold selects its dictionary from the training rooms' elements only
+// (through the shared ψ matrix / the shared vision parts) and categorizes the
+// held-out rooms exactly as CategorizeSession would (eq. 8 + soft vote for
+// laser; best-exemplar affinity → softmax(τ) → per-image → per-room vote for
+// vision, SPEC §10). Nothing about a held-out room — its elements, its
+// label — reaches the selection or the calibration of its fold.
+
+#include <cstdint>
+#include <vector>
+
+#include "core/categorize/distribution.h"
+#include "core/categorize/trainer.h"
+#include "core/common/status.h"
+#include "core/common/thread_pool.h"
+#include "core/eval/folds.h"
+#include "core/learning/affinity_provider.h"
+#include "core/vision/feature_extractor.h"
+#include "core/vision/vision_voting.h"
+
+namespace roomcat::eval {
+
+using categorize::Distribution;
+
+// ---- Laser -------------------------------------------------------------
+
+struct LaserData {
+  int num_categories = 0;
+  std::vector<CategoryId> room_label;  // per room
+  std::vector<int> graph_room;         // per LMVG: its room
+  learning::AffinityProvider* psi = nullptr;  // over all LMVGs (ids = LMVG index)
+};
+
+struct LaserModelStats {
+  int training_lmvgs = 0;
+  int exemplars = 0;
+};
+
+// Selects a dictionary from the LMVGs of `train_rooms` and returns the laser
+// distribution of each of `test_rooms` (unavailable for a room without
+// LMVG). Categories without a training LMVG get no exemplar (μ = 0).
+Result<std::vector<Distribution>> LaserTrainPredict(const LaserData& data,
+                                                    const std::vector<int>& train_rooms,
+                                                    const std::vector<int>& test_rooms,
+                                                    categorize::DictionaryMethod method,
+                                                    const categorize::TrainerOptions& options,
+                                                    LaserModelStats* stats = nullptr);
+
+// ---- Vision ------------------------------------------------------------
+
+struct VisionData {
+  int num_categories = 0;
+  std::vector<CategoryId> room_label;  // per room
+  // Parts of all rooms' images stacked, with their room and image.
+  vision::FeatureMatrix parts;
+  std::vector<int> part_room;
+  std::vector<int> part_image;  // global image index
+  std::vector<int> image_room;  // per global image
+};
+
+// Greedy vision dictionary (all training parts), exact for any fold that
+// holds out whole groups: for every part and category the two best
+// affinities (−Euclidean distance, paper §6) to parts of OTHER groups, from
+// two different groups. A fold that holds out group t then finds each
+// part's best training exemplar as the first of the two not in t — one
+// pass over all pairs instead of one per fold.
+class VisionNeighbours {
+ public:
+  static Result<VisionNeighbours> Compute(const VisionData& data,
+                                          const std::vector<int>& group_of_room, ThreadPool* pool);
+
+  // Best affinity of part i to category c among parts whose group is
+  // neither i's own nor `excluded_group` (-1: none); -inf when there is none.
+  float Best(int part, CategoryId c, int excluded_group) const;
+  int num_parts() const { return n_; }
+
+ private:
+  int n_ = 0, k_ = 0;
+  std::vector<float> value_;  // [part][category][2]
+  std::vector<int> group_;    // [part][category][2], -1 = empty slot
+};
+
+// τ calibrated on the training parts of a fold that holds out
+// `excluded_group` (each part scored without its own group's parts).
+Result<double> VisionTemperature(const VisionData& data, const VisionNeighbours& nn,
+                                 const std::vector<int>& group_of_room, int excluded_group,
+                                 const vision::TemperatureCalibrationOptions& options = {});
+
+// Vision distribution of `room` with the dictionary of all parts outside its
+// own group and `excluded_group`; unavailable when the room has no part.
+Result<Distribution> VisionPredict(const VisionData& data, const VisionNeighbours& nn,
+                                   int room, int excluded_group, double temperature);
+
+// ---- Runs --------------------------------------------------------------
+
+// Per-room distributions of one cross-validated run (every room is tested
+// exactly once), with what the folds reported.
+struct CvRun {
+  std::vector<Distribution> rooms;
+  std::vector<double> temperature;  // vision: τ per fold
+  int64_t exemplars_total = 0;      // laser: Σ over folds
+  int folds = 0;
+};
+
+Result<CvRun> LaserCrossValidate(const LaserData& data, const std::vector<Fold>& folds,
+                                 categorize::DictionaryMethod method,
+                                 const categorize::TrainerOptions& options, ThreadPool* pool,
+                                 const std::function<void(int, int)>& progress = nullptr);
+
+Result<CvRun> VisionCrossValidate(const VisionData& data, const VisionNeighbours& nn,
+                                  const std::vector<int>& group_of_room,
+                                  const std::vector<Fold>& folds, ThreadPool* pool);
+
+}  // namespace roomcat::eval
+
+#endif  // ROOMCAT_CORE_EVAL_CROSS_VALIDATION_H_

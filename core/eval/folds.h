@@ -1,0 +1,42 @@
+#ifndef ROOMCAT_CORE_EVAL_FOLDS_H_
+#define ROOMCAT_CORE_EVAL_FOLDS_H_
+
+// Cross-validation folds over a dataset's rooms (SPEC §11): leave-one-room-out
+// (the paper's protocol, §7.1.4) and leave-one-flat-out (rooms of one flat
+// share walls, door styles and the simulation's plan scale, so the stricter
+// figure holds a whole flat out).
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/common/status.h"
+
+namespace roomcat::eval {
+
+enum class FoldScheme { kLeaveOneRoomOut, kLeaveOneFlatOut };
+const char* FoldSchemeName(FoldScheme s);                  // "room" | "flat"
+Result<FoldScheme> ParseFoldScheme(std::string_view name);  // "room" | "flat"
+
+// The held-out unit of every room: its own index (room scheme) or its flat's
+// index among the distinct flat ids in first-seen order (flat scheme). Rooms
+// with an empty flat id are their own flat.
+std::vector<int> GroupsOf(const std::vector<std::string>& flat_ids, FoldScheme scheme);
+
+struct Fold {
+  int group = 0;           // the held-out group
+  std::vector<int> train;  // room indices, ascending
+  std::vector<int> test;   // room indices, ascending; disjoint from train
+};
+
+// One fold per group, in group order. INVALID_ARGUMENT when there are fewer
+// than two groups (nothing would be left to train on).
+Result<std::vector<Fold>> MakeFolds(const std::vector<int>& group_of_room);
+
+// The folds of `rooms` only (a training set), holding out one group at a
+// time among the groups present: the inner cross-validation of SPEC §10.
+std::vector<Fold> InnerFolds(const std::vector<int>& rooms, const std::vector<int>& group_of_room);
+
+}  // namespace roomcat::eval
+
+#endif  // ROOMCAT_CORE_EVAL_FOLDS_H_

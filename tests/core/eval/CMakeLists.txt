@@ -1,0 +1,7 @@
+roomcat_add_test(roomcat_core_eval_test
+  SOURCES
+    cross_validation_test.cc
+    folds_test.cc
+    metrics_test.cc
+    psi_cache_test.cc
+  DEPS roomcat_core_eval)

@@ -1,0 +1,277 @@
+#include "core/eval/cross_validation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/eval/fusion_eval.h"
+
+namespace roomcat::eval {
+namespace {
+
+using categorize::DictionaryMethod;
+
+// Rooms with one LMVG each, labels cycling over k categories, two rooms
+// per flat ("twins"). ψ between different graphs is a constant; ψ of a graph
+// to itself and to its twin is 1, so a room is recognised only when its own
+// graph (a leak) or — under leave-one-room-out only — its twin is among the
+// exemplars.
+struct PoisonedLaser {
+  int k = 3;
+  int rooms = 12;
+  std::vector<CategoryId> labels;
+  std::vector<std::string> flats;
+  std::unique_ptr<learning::DenseAffinityProvider> psi;
+  LaserData data;
+
+  PoisonedLaser() {
+    for (int r = 0; r < rooms; ++r) {
+      labels.push_back(r / 2 % k);  // twins share a category
+      flats.push_back("flat" + std::to_string(r / 2));
+    }
+    std::vector<double> m(rooms * rooms, 0.2);
+    for (int a = 0; a < rooms; ++a) {
+      for (int b = 0; b < rooms; ++b) {
+        if (a / 2 == b / 2) m[a * rooms + b] = 1.0;
+      }
+    }
+    psi = std::move(learning::DenseAffinityProvider::Create(rooms, m)).value();
+    data.num_categories = k;
+    data.room_label = labels;
+    for (int r = 0; r < rooms; ++r) data.graph_room.push_back(r);
+    data.psi = psi.get();
+  }
+};
+
+bool IsUniform(const Distribution& d) {
+  for (double p : d.p) {
+    if (std::abs(p - 1.0 / d.p.size()) > 1e-12) return false;
+  }
+  return true;
+}
+
+double Sum(const Distribution& d) {
+  double s = 0;
+  for (double p : d.p) s += p;
+  return s;
+}
+
+TEST(LaserCvTest, LeaveOneFlatOutNeverSeesTheHeldOutFlat) {
+  PoisonedLaser w;
+  auto folds = MakeFolds(GroupsOf(w.flats, FoldScheme::kLeaveOneFlatOut));
+  ASSERT_TRUE(folds.ok());
+  for (DictionaryMethod m : {DictionaryMethod::kGreedy, DictionaryMethod::kAffinityPropagation,
+                             DictionaryMethod::kMcabe}) {
+    auto run = LaserCrossValidate(w.data, *folds, m, categorize::TrainerOptions{}, nullptr);
+    ASSERT_TRUE(run.ok()) << run.status().ToString();
+    for (int r = 0; r < w.rooms; ++r) {
+      ASSERT_TRUE(run->rooms[r].available);
+      // Any ψ = 1 reaching the vote would tilt it: uniform means no leak.
+      EXPECT_TRUE(IsUniform(run->rooms[r])) << categorize::DictionaryMethodName(m) << " room " << r;
+      EXPECT_NEAR(Sum(run->rooms[r]), 1.0, 1e-12);
+    }
+  }
+}
+
+TEST(LaserCvTest, LeaveOneRoomOutUsesTheTwinButNotTheRoomItself) {
+  PoisonedLaser w;
+  // Make the twin a different graph: only the room itself has ψ = 1 now, so
+  // under leave-one-room-out the vote must again be uniform.
+  std::vector<double> m(w.rooms * w.rooms, 0.2);
+  for (int a = 0; a < w.rooms; ++a) m[a * w.rooms + a] = 1.0;
+  auto self_only = std::move(learning::DenseAffinityProvider::Create(w.rooms, m)).value();
+  LaserData data = w.data;
+  data.psi = self_only.get();
+  auto folds = MakeFolds(GroupsOf(w.flats, FoldScheme::kLeaveOneRoomOut));
+  ASSERT_TRUE(folds.ok());
+  auto run = LaserCrossValidate(data, *folds, DictionaryMethod::kGreedy, {}, nullptr);
+  ASSERT_TRUE(run.ok());
+  for (int r = 0; r < w.rooms; ++r) EXPECT_TRUE(IsUniform(run->rooms[r])) << r;
+
+  // With twins (ψ = 1 to the other room of the flat) leave-one-room-out
+  // recognises every room: the correlated-flat effect the flat scheme removes.
+  auto twin = LaserCrossValidate(w.data, *folds, DictionaryMethod::kGreedy, {}, nullptr);
+  ASSERT_TRUE(twin.ok());
+  for (int r = 0; r < w.rooms; ++r) EXPECT_EQ(twin->rooms[r].Map(), w.labels[r]) << r;
+}
+
+TEST(LaserCvTest, IsDeterministicUnderSeedWithAndWithoutThreads) {
+  std::mt19937_64 rng(7);
+  std::printf("seed 7\n");
+  const int n = 18, k = 3;
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<double> m(n * n);
+  for (int a = 0; a < n; ++a) {
+    for (int b = a; b < n; ++b) m[a * n + b] = m[b * n + a] = a == b ? 1.0 : u(rng);
+  }
+  auto psi = std::move(learning::DenseAffinityProvider::Create(n, m)).value();
+  LaserData data;
+  data.num_categories = k;
+  std::vector<std::string> flats;
+  for (int r = 0; r < n / 2; ++r) {
+    data.room_label.push_back(r % k);
+    flats.push_back(std::to_string(r));
+  }
+  for (int g = 0; g < n; ++g) data.graph_room.push_back(g / 2);  // two LMVGs per room
+  data.psi = psi.get();
+  auto folds = MakeFolds(GroupsOf(flats, FoldScheme::kLeaveOneRoomOut));
+  ASSERT_TRUE(folds.ok());
+  ThreadPool pool({.num_threads = 1});
+  auto a = LaserCrossValidate(data, *folds, DictionaryMethod::kMcabe, {}, nullptr);
+  auto b = LaserCrossValidate(data, *folds, DictionaryMethod::kMcabe, {}, &pool);
+  ASSERT_TRUE(a.ok() && b.ok());
+  for (size_t r = 0; r < a->rooms.size(); ++r) {
+    EXPECT_EQ(a->rooms[r].p, b->rooms[r].p) << r;
+    EXPECT_NEAR(Sum(a->rooms[r]), 1.0, 1e-12);
+  }
+}
+
+// Vision parts: random features; each room's parts also have an exact copy
+// inside the room (distance 0) — the poison a leak would find.
+VisionData RandomVision(int rooms, int images_per_room, int parts_per_image, int k,
+                        uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> g(0, 1);
+  VisionData d;
+  d.num_categories = k;
+  const int dim = 5;
+  const int n = rooms * images_per_room * parts_per_image;
+  d.parts.resize(n, dim);
+  int row = 0, image = 0;
+  for (int r = 0; r < rooms; ++r) {
+    d.room_label.push_back(r % k);
+    for (int i = 0; i < images_per_room; ++i, ++image) {
+      d.image_room.push_back(r);
+      for (int p = 0; p < parts_per_image; ++p, ++row) {
+        if (i > 0 && p == 0) {
+          d.parts.row(row) = d.parts.row(row - parts_per_image);  // poison copy
+        } else {
+          for (int c = 0; c < dim; ++c) d.parts(row, c) = g(rng);
+        }
+        d.part_room.push_back(r);
+        d.part_image.push_back(image);
+      }
+    }
+  }
+  return d;
+}
+
+TEST(VisionCvTest, NeighboursMatchBruteForceAndExcludeOwnAndHeldOutGroups) {
+  const uint64_t seed = 11;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  const VisionData d = RandomVision(9, 2, 4, 3, seed);
+  std::vector<std::string> flats;
+  for (int r = 0; r < 9; ++r) flats.push_back(std::to_string(r / 3));
+  const std::vector<int> groups = GroupsOf(flats, FoldScheme::kLeaveOneFlatOut);
+  ThreadPool pool({.num_threads = 1});
+  auto nn = VisionNeighbours::Compute(d, groups, &pool);
+  ASSERT_TRUE(nn.ok());
+  for (int i = 0; i < nn->num_parts(); ++i) {
+    const int gi = groups[d.part_room[i]];
+    for (int excluded = -1; excluded < 3; ++excluded) {
+      for (int c = 0; c < 3; ++c) {
+        float best = -std::numeric_limits<float>::infinity();
+        for (int j = 0; j < nn->num_parts(); ++j) {
+          const int gj = groups[d.part_room[j]];
+          if (gj == gi || gj == excluded || d.room_label[d.part_room[j]] != c) continue;
+          best = std::max(best, -(d.parts.row(i) - d.parts.row(j)).norm());
+        }
+        EXPECT_NEAR(nn->Best(i, c, excluded), best, 1e-4) << i << " " << c << " " << excluded;
+        EXPECT_LT(nn->Best(i, c, excluded), -1e-3);  // never the poison copy (distance 0)
+      }
+    }
+  }
+}
+
+TEST(VisionCvTest, RoomDistributionsSumToOne) {
+  const VisionData d = RandomVision(8, 3, 3, 4, 5);
+  std::vector<std::string> flats;
+  for (int r = 0; r < 8; ++r) flats.push_back(std::to_string(r));
+  const std::vector<int> groups = GroupsOf(flats, FoldScheme::kLeaveOneRoomOut);
+  auto nn = VisionNeighbours::Compute(d, groups, nullptr);
+  ASSERT_TRUE(nn.ok());
+  auto folds = MakeFolds(groups);
+  ASSERT_TRUE(folds.ok());
+  auto run = VisionCrossValidate(d, *nn, groups, *folds, nullptr);
+  ASSERT_TRUE(run.ok()) << run.status().ToString();
+  for (const auto& room : run->rooms) {
+    ASSERT_TRUE(room.available);
+    EXPECT_NEAR(Sum(room), 1.0, 1e-9);
+  }
+  for (double t : run->temperature) EXPECT_GT(t, 0);
+}
+
+TEST(FusionEvalTest, WeightZeroIsVisionAndOneIsLaser) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.01, 1);
+  const int k = 3, n = 30;
+  std::vector<Distribution> laser, vision;
+  std::vector<CategoryId> labels;
+  std::vector<int> rooms;
+  for (int r = 0; r < n; ++r) {
+    Distribution l{{u(rng), u(rng), u(rng)}, true}, v{{u(rng), u(rng), u(rng)}, true};
+    for (auto* d : {&l, &v}) {
+      const double s = d->p[0] + d->p[1] + d->p[2];
+      for (double& p : d->p) p /= s;
+    }
+    laser.push_back(l);
+    vision.push_back(v);
+    labels.push_back(r % k);
+    rooms.push_back(r);
+  }
+  auto sweep = SweepWeights(laser, vision, labels, rooms, k, 0.01);
+  ASSERT_TRUE(sweep.ok());
+  ASSERT_EQ(sweep->size(), 101u);
+  auto only = [&](const std::vector<Distribution>& d) {
+    return *ComputeMeasures(*Confusion(d, labels, k));
+  };
+  EXPECT_DOUBLE_EQ(sweep->front().w, 0.0);
+  EXPECT_DOUBLE_EQ(sweep->front().measures.msr, only(vision).msr);
+  EXPECT_DOUBLE_EQ(sweep->front().measures.acc, only(vision).acc);
+  EXPECT_DOUBLE_EQ(sweep->back().w, 1.0);
+  EXPECT_DOUBLE_EQ(sweep->back().measures.msr, only(laser).msr);
+  EXPECT_DOUBLE_EQ(sweep->back().measures.acc, only(laser).acc);
+}
+
+TEST(FusionEvalTest, InnerCvWeightIgnoresTheOuterTestRoom) {
+  // Laser: 12 rooms, 3 categories. Vision: random parts. Changing the outer
+  // test room's own ψ row and parts must not change the w its fold picks.
+  PoisonedLaser w;
+  VisionData v = RandomVision(w.rooms, 2, 3, w.k, 9);
+  v.room_label = w.labels;
+  const std::vector<int> groups = GroupsOf(w.flats, FoldScheme::kLeaveOneRoomOut);
+  auto folds = MakeFolds(groups);
+  ASSERT_TRUE(folds.ok());
+  auto weights_for = [&](const LaserData& ld, const VisionData& vd) {
+    auto nn = VisionNeighbours::Compute(vd, groups, nullptr);
+    EXPECT_TRUE(nn.ok());
+    auto run = VisionCrossValidate(vd, *nn, groups, *folds, nullptr);
+    EXPECT_TRUE(run.ok());
+    auto inner = ChooseWeightsByInnerCv(ld, vd, *nn, groups, *folds, run->temperature,
+                                        DictionaryMethod::kGreedy, {}, {.step = 0.05}, nullptr);
+    EXPECT_TRUE(inner.ok()) << inner.status().ToString();
+    return inner->fold_weight;
+  };
+  const std::vector<double> base = weights_for(w.data, v);
+  // Poison room 0 (fold 0's test room): ψ row/column and parts.
+  std::vector<double> m(w.rooms * w.rooms);
+  for (int a = 0; a < w.rooms; ++a) {
+    for (int b = 0; b < w.rooms; ++b) {
+      const bool twins = a / 2 == b / 2;
+      m[a * w.rooms + b] = (a == 0 || b == 0) ? (a == b ? 1.0 : 0.9) : (twins ? 1.0 : 0.2);
+    }
+  }
+  auto poisoned = std::move(learning::DenseAffinityProvider::Create(w.rooms, m)).value();
+  LaserData ld = w.data;
+  ld.psi = poisoned.get();
+  VisionData vd = v;
+  for (int i = 0; i < static_cast<int>(vd.part_room.size()); ++i) {
+    if (vd.part_room[i] == 0) vd.parts.row(i).setConstant(100.0f);
+  }
+  const std::vector<double> after = weights_for(ld, vd);
+  EXPECT_DOUBLE_EQ(base[0], after[0]);
+}
+
+}  // namespace
+}  // namespace roomcat::eval
