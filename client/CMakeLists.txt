@@ -32,6 +32,11 @@ if(TARGET roomcat_core_categorize AND TARGET roomcat_core_sim)
   target_link_libraries(roomcat PRIVATE roomcat_cli_model)
   target_compile_definitions(roomcat PRIVATE ROOMCAT_CLI_MODEL=1)
 endif()
+if(TARGET roomcat_core_eval)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/cli_eval.cmake)
+  target_link_libraries(roomcat PRIVATE roomcat_cli_eval)
+  target_compile_definitions(roomcat PRIVATE ROOMCAT_CLI_EVAL=1)
+endif()
 # `roomcat load` (issue 10): a bounded load generator; reads dataset rooms
 # when the simulator's reader is built, generates laser-only rooms otherwise.
 add_library(roomcat_cli_load load_command.cc)

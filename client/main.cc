@@ -18,6 +18,9 @@
 #if ROOMCAT_CLI_MODEL
 #include "client/model_commands.h"
 #endif
+#if ROOMCAT_CLI_EVAL
+#include "client/eval_command.h"
+#endif
 
 namespace {
 
@@ -38,7 +41,11 @@ void PrintUsage(std::ostream& out) {
          "  load ...           bounded load test: concurrent sessions, latency, errors\n"
          "\n"
          "Offline tools (no server needed):\n"
-         "  train ...          learn a dictionary file from a dataset\n";
+         "  train ...          learn a dictionary file from a dataset\n"
+#if ROOMCAT_CLI_EVAL
+         "  eval ...           the paper's experiments with cross-validation (SPEC §11)\n"
+#endif
+         ;
   for (const auto& c : roomcat::client::OfflineCommands()) {
     out << "  " << c.name;
     for (std::size_t i = c.name.size(); i < 19; ++i) out << ' ';
@@ -104,6 +111,9 @@ int main(int argc, char** argv) {
   if (command == "train") return roomcat::client::RunTrain(args);
   if (command == "upload") return roomcat::client::RunUpload(options, args);
   if (command == "retrain") return roomcat::client::RunRetrain(options, args);
+#endif
+#if ROOMCAT_CLI_EVAL
+  if (command == "eval") return roomcat::client::RunEvalCommand(args);
 #endif
   for (const auto& c : roomcat::client::OfflineCommands()) {
     if (c.name == command) return c.run(args);

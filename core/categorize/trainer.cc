@@ -12,9 +12,8 @@
 #include "core/vision/sensor_image_adapter.h"
 
 namespace roomcat::categorize {
-namespace {
 
-Result<learning::CategoryMembers> SelectExemplars(DictionaryMethod method,
+Result<learning::CategoryMembers> SelectDictionary(DictionaryMethod method,
                                                   learning::AffinityProvider& psi,
                                                   const learning::CategoryMembers& elements,
                                                   const TrainerOptions& options, bool vision,
@@ -41,6 +40,8 @@ Result<learning::CategoryMembers> SelectExemplars(DictionaryMethod method,
   }
   return InternalError("unknown dictionary method");
 }
+
+namespace {
 
 // Categories present among `labels`, and the element ids of each.
 Result<learning::CategoryMembers> Members(const std::vector<CategoryId>& labels,
@@ -170,7 +171,7 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
                       {}, pool));
     RC_ASSIGN_OR_RETURN(auto members, Members(graph_labels, categories));
     RC_ASSIGN_OR_RETURN(auto exemplars,
-                        SelectExemplars(options.method, *psi, members, options, false, pool));
+                        SelectDictionary(options.method, *psi, members, options, false, pool));
     for (int c = 0; c < exemplars.num_categories(); ++c) {
       for (learning::ElementId id : exemplars.members[c]) {
         model.laser_exemplars.push_back(graphs[id]);
@@ -239,7 +240,7 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
     RC_ASSIGN_OR_RETURN(auto psi, learning::VectorAffinityProvider::Create(part_vectors));
     RC_ASSIGN_OR_RETURN(auto members, Members(part_labels, categories));
     RC_ASSIGN_OR_RETURN(auto exemplars,
-                        SelectExemplars(options.method, *psi, members, options, true, pool));
+                        SelectDictionary(options.method, *psi, members, options, true, pool));
     const int dim = static_cast<int>(part_vectors[0].size());
     model.vision.categories = categories;
     model.vision.exemplars.resize(categories.size());

@@ -59,6 +59,17 @@ struct TrainingRoom {
 // (stage, fraction done of the whole job in [0, 1])
 using TrainingProgress = std::function<void(std::string_view, double)>;
 
+// The dictionary-selection step of TrainModel on its own, for callers that
+// already hold the elements' affinities (cross-validation over a cached ψ
+// matrix, SPEC §11): `elements` may be any subset of the provider's ids;
+// returns the chosen exemplar ids per category. `vision` picks the vision
+// variant of the method (mini-batch MCABE with the summation cost).
+Result<learning::CategoryMembers> SelectDictionary(DictionaryMethod method,
+                                                   learning::AffinityProvider& psi,
+                                                   const learning::CategoryMembers& elements,
+                                                   const TrainerOptions& options, bool vision,
+                                                   ThreadPool* pool);
+
 Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
                              const CategorySet& categories, const TrainerOptions& options,
                              ThreadPool* pool, const TrainingProgress& progress = nullptr,
