@@ -16,13 +16,14 @@ cv::Mat ToMat(const std::vector<std::vector<float>>& rows) {
 
 double RawOutputSign(const cv::ml::StatModel& model, const cv::Mat& samples,
                      int raw_flags) {
+  cv::Mat labels, raw;
+  model.predict(samples, labels);
+  model.predict(samples, raw, raw_flags);
   int agree = 0, disagree = 0;
   for (int i = 0; i < samples.rows; ++i) {
-    const cv::Mat row = samples.row(i);
-    const float label = model.predict(row);
-    const float raw = model.predict(row, cv::noArray(), raw_flags);
-    if (raw == 0.0f) continue;
-    ((raw > 0) == (label > 0.5f) ? agree : disagree) += 1;
+    const float r = raw.at<float>(i);
+    if (r == 0.0f) continue;
+    ((r > 0) == (labels.at<float>(i) > 0.5f) ? agree : disagree) += 1;
   }
   return agree >= disagree ? 1.0 : -1.0;
 }

@@ -154,51 +154,62 @@ Status MozosAdaBoost::Train(const std::vector<categorize::TrainingRoom>& rooms,
   return Status::Ok();
 }
 
-std::vector<double> MozosAdaBoost::ScanDistribution(
-    const std::vector<float>& features) const {
-  const cv::Mat row(1, static_cast<int>(features.size()), CV_32F,
-                    const_cast<float*>(features.data()));
-  std::vector<double> p(num_categories_, 0.0);
+std::vector<std::vector<double>> MozosAdaBoost::ScanDistributions(
+    const cv::Mat& features) const {
+  std::vector<std::vector<double>> p(features.rows,
+                                     std::vector<double>(num_categories_, 0.0));
+  cv::Mat raw;
   for (std::size_t k = 0; k < models_.size(); ++k) {
-    const double score =
-        signs_[k] * models_[k]->predict(row, cv::noArray(), kRawFlags);
-    p[trained_[k]] = Sigmoid(options_.score_scale * score);
+    models_[k]->predict(features, raw, kRawFlags);
+    for (int i = 0; i < features.rows; ++i) {
+      const double score = signs_[k] * raw.at<float>(i);
+      p[i][trained_[k]] = Sigmoid(options_.score_scale * score);
+    }
   }
-  return Normalized(std::move(p), trained_);
+  for (auto& row : p) row = Normalized(std::move(row), trained_);
+  return p;
 }
 
 Result<std::vector<double>> MozosAdaBoost::PredictScan(
     const sensor::LaserScan& scan) const {
-  if (models_.empty())
+  if (models_.empty()) {
     return FailedPreconditionError("mozos-adaboost: Predict before Train");
+  }
   RC_ASSIGN_OR_RETURN(
       auto f, ExtractScanFeatures(laser::ViewOf(scan), options_.features));
   if (f.empty()) return std::vector<double>{};
-  std::vector<double> p;
-  RC_RETURN_IF_ERROR(
-      GuardOpenCv("mozos-adaboost: predict", [&] { p = ScanDistribution(f); }));
-  return p;
+  std::vector<std::vector<double>> p;
+  RC_RETURN_IF_ERROR(GuardOpenCv("mozos-adaboost: predict",
+                                 [&] { p = ScanDistributions(ToMat({f})); }));
+  return p[0];
 }
 
 Result<std::vector<double>> MozosAdaBoost::Predict(
     const sensor::RoomSession& session) const {
-  if (models_.empty())
+  if (models_.empty()) {
     return FailedPreconditionError("mozos-adaboost: Predict before Train");
-  std::vector<double> votes(num_categories_, 0.0);
-  int voters = 0;
+  }
+  std::vector<std::vector<float>> rows;
   for (int i : PickScans(static_cast<int>(session.scans.size()),
                          options_.predict_scan_stride, 0)) {
-    auto p = PredictScan(session.scans[i]);
-    if (!p.ok()) return p.status().WithContext("scan " + std::to_string(i));
-    if (p->empty()) continue;
-    ++voters;
+    auto f =
+        ExtractScanFeatures(laser::ViewOf(session.scans[i]), options_.features);
+    if (!f.ok()) return f.status().WithContext("scan " + std::to_string(i));
+    if (!f->empty()) rows.push_back(std::move(*f));
+  }
+  if (rows.empty()) return Uniform(num_categories_);
+  std::vector<std::vector<double>> per_scan;
+  RC_RETURN_IF_ERROR(GuardOpenCv("mozos-adaboost: predict", [&] {
+    per_scan = ScanDistributions(ToMat(rows));
+  }));
+  std::vector<double> votes(num_categories_, 0.0);
+  for (const auto& p : per_scan) {
     if (options_.vote == "hard") {
-      votes[std::max_element(p->begin(), p->end()) - p->begin()] += 1.0;
+      votes[std::max_element(p.begin(), p.end()) - p.begin()] += 1.0;
     } else {
-      for (int c = 0; c < num_categories_; ++c) votes[c] += (*p)[c];
+      for (int c = 0; c < num_categories_; ++c) votes[c] += p[c];
     }
   }
-  if (voters == 0) return Uniform(num_categories_);
   return Normalized(std::move(votes), trained_);
 }
 

@@ -28,7 +28,7 @@ struct MozosOptions {
   ScanFeatureOptions features;
   int train_scan_stride = 2;  // every k-th scan of a training room is a sample
   int max_train_scans_per_room =
-      150;                      // then at most this many per room (0 = all)
+      30;                       // then at most this many per room (0 = all)
   int predict_scan_stride = 1;  // every k-th scan of a room votes
   std::string boost_type =
       "real";            // discrete | real | logit | gentle (cv::ml::Boost)
@@ -65,8 +65,10 @@ class MozosAdaBoost : public RoomClassifier {
   Result<std::vector<double>> PredictScan(const sensor::LaserScan& scan) const;
 
  private:
-  std::vector<double> ScanDistribution(
-      const std::vector<float>& features) const;
+  // Per-scan distributions of feature rows (one model call per category
+  // for all rows: OpenCV's per-call overhead dominates single rows).
+  std::vector<std::vector<double>> ScanDistributions(
+      const cv::Mat& features) const;
 
   MozosOptions options_;
   int num_categories_ = 0;
