@@ -105,24 +105,29 @@ typedef float Float8 __attribute__((vector_size(32), __may_alias__));
 constexpr int kLanes = 8;
 
 // Layout of one table block: the strict upper triangle of the symmetric
-// n2 x n2 block K (zero diagonal), row i2 stored from column 8⌊(i2+1)/8⌋ to
-// column n2 − 1, zeros where j2 <= i2. Row starts line up with whole vectors
-// of x and y, so those loads and stores are aligned and a store is always
-// re-read at the same address (no store-forwarding stalls); the table loads
-// are unaligned and the last vector of a row, which runs into the next row,
-// is masked. ~10 % more floats than a tight triangle at 100 nodes, ~60 % at
-// 33, half of a full square.
+// n2 x n2 block K (zero diagonal), in groups of kGroupRows rows; row i2 is
+// stored from column 8⌊i2/8⌋ to column n2 − 1, zeros where j2 <= i2, and the
+// last group is filled up with zero rows. Row starts line up with whole
+// vectors of x and y, so those loads and stores are aligned, and the rows of
+// a group share them (one load/store of y per vector and group, not per
+// row); the table loads are unaligned and the last vector of a row, which
+// runs into the next row, is masked. ~15 % more floats than a tight triangle
+// at 100 nodes, half of a full square.
+constexpr int kGroupRows = 4;
+
 struct BlockLayout {
   explicit BlockLayout(int n2_in)
       : n2(n2_in), padded((n2_in + kLanes - 1) / kLanes * kLanes) {
-    for (int i2 = 0; i2 + 1 < n2; ++i2) {
-      start.push_back((i2 + 1) / kLanes * kLanes);
+    rows = n2 < 2 ? 0 : (n2 - 1 + kGroupRows - 1) / kGroupRows * kGroupRows;
+    for (int i2 = 0; i2 < rows; ++i2) {
+      start.push_back(i2 / kLanes * kLanes);
       offset.push_back(floats);
       floats += static_cast<std::size_t>(n2 - start.back());
     }
   }
   int n2;
   int padded;                       // n2 rounded up to whole vectors
+  int rows = 0;                     // stored rows, a multiple of kGroupRows
   std::vector<int> start;           // first stored column of row i2
   std::vector<std::size_t> offset;  // of row i2 within the block
   std::size_t floats = 0;           // per block
@@ -141,12 +146,18 @@ typedef float Float8U __attribute__((vector_size(32), __may_alias__, aligned(4))
 // up to 7 floats past the block's end are read (and masked). Sums within the
 // block are in float (at most n2 terms per output, as the dense block rows
 // were); blocks add up in double.
-ROOMCAT_SIMD_CLONES
-void BlockProduct(const float* __restrict k, const BlockLayout& layout,
-                  const float* __restrict xa, const float* __restrict xb,
-                  double* __restrict ya, double* __restrict yb,
-                  float* __restrict ta, float* __restrict tb,
-                  float* __restrict da, float* __restrict db) {
+// kRows rows at a time share each load and store of x and y: faster while
+// the table is in cache (compute-bound, 33 x 33: ~2.1 -> ~1.7 ms); one row
+// at a time streams the table in order, faster once it is memory-bound (100 x
+// 100: ~142 -> ~127 ms). Both add the same products in the same order, so
+// they give bit-identical y. MatchingOptions::grouped_kernel_max_table_bytes
+// chooses.
+template <int kRows>
+[[gnu::always_inline]] inline void BlockProductImpl(
+    const float* __restrict k, const BlockLayout& layout,
+    const float* __restrict xa, const float* __restrict xb,
+    double* __restrict ya, double* __restrict yb, float* __restrict ta,
+    float* __restrict tb, float* __restrict da, float* __restrict db) {
   const int n2 = layout.n2;
   // Vector views (no helper functions: passing Float8 by value would change
   // the ABI between the clones).
@@ -159,44 +170,86 @@ void BlockProduct(const float* __restrict k, const BlockLayout& layout,
   const Int8 lanes = {0, 1, 2, 3, 4, 5, 6, 7};
   const Int8 tail_mask = lanes < (n2 - full * kLanes);
   for (int v = 0; v < layout.padded / kLanes; ++v) tav[v] = tbv[v] = zero;
-  for (int i2 = 0; i2 + 1 < n2; ++i2) {
-    const int s = layout.start[i2];
-    // row[v] = K[i2][8v … 8v+7]
-    const Float8U* row =
-        reinterpret_cast<const Float8U*>(k + layout.offset[i2] - s);
-    const Float8 bxa = zero + xa[i2], bxb = zero + xb[i2];
-    Float8 sa = zero, sb = zero;
+  for (int g = 0; g < layout.rows; g += kRows) {
+    const int s = layout.start[g];  // the same for the whole group
+    const std::size_t len = static_cast<std::size_t>(n2 - s);
+    // row r, vector v: K[g+r][8v … 8v+7] = base[r * len + 8v]
+    const float* base = k + layout.offset[g] - s;
+    Float8 sa[kRows], sb[kRows], bxa[kRows], bxb[kRows];
+    for (int r = 0; r < kRows; ++r) {
+      sa[r] = sb[r] = zero;
+      // x is zero past n2, so the zero rows filling the last group read 0.
+      bxa[r] = zero + xa[g + r];
+      bxb[r] = zero + xb[g + r];
+    }
     int v = s / kLanes;
     for (; v < full; ++v) {
-      const Float8 w = row[v];
-      sa += w * xbv[v];
-      sb += w * xav[v];
-      tav[v] += w * bxb;
-      tbv[v] += w * bxa;
+      const Float8 xv_a = xav[v], xv_b = xbv[v];
+      Float8 t_a = tav[v], t_b = tbv[v];
+      for (int r = 0; r < kRows; ++r) {
+        const Float8 w = *reinterpret_cast<const Float8U*>(
+            base + r * len + static_cast<std::size_t>(v) * kLanes);
+        sa[r] += w * xv_b;
+        sb[r] += w * xv_a;
+        t_a += w * bxb[r];
+        t_b += w * bxa[r];
+      }
+      tav[v] = t_a;
+      tbv[v] = t_b;
     }
     if (v * kLanes < n2) {  // the partial last vector: mask the next row off
-      const Float8 w = reinterpret_cast<Float8>(
-          reinterpret_cast<Int8>(static_cast<Float8>(row[v])) & tail_mask);
-      sa += w * xbv[v];
-      sb += w * xav[v];
-      tav[v] += w * bxb;
-      tbv[v] += w * bxa;
+      const Float8 xv_a = xav[v], xv_b = xbv[v];
+      Float8 t_a = tav[v], t_b = tbv[v];
+      for (int r = 0; r < kRows; ++r) {
+        const Float8 w = reinterpret_cast<Float8>(
+            reinterpret_cast<Int8>(static_cast<Float8>(
+                *reinterpret_cast<const Float8U*>(
+                    base + r * len + static_cast<std::size_t>(v) * kLanes))) &
+            tail_mask);
+        sa[r] += w * xv_b;
+        sb[r] += w * xv_a;
+        t_a += w * bxb[r];
+        t_b += w * bxa[r];
+      }
+      tav[v] = t_a;
+      tbv[v] = t_b;
     }
-    // Lane sums of sa and sb. They go to separate arrays: a scalar store
-    // into ta would be re-read by the next row's vector load and stall
-    // store forwarding.
-    Float8 h = __builtin_shufflevector(sa, sb, 0, 1, 2, 3, 8, 9, 10, 11) +
-               __builtin_shufflevector(sa, sb, 4, 5, 6, 7, 12, 13, 14, 15);
-    h += __builtin_shufflevector(h, h, 2, 3, 0, 1, 6, 7, 4, 5);
-    h += __builtin_shufflevector(h, h, 1, 0, 3, 2, 5, 4, 7, 6);
-    da[i2] = h[0];
-    db[i2] = h[4];
+    // Lane sums of sa and sb per row. They go to separate arrays: a scalar
+    // store into ta would be re-read by a later vector load and stall store
+    // forwarding.
+    for (int r = 0; r < kRows; ++r) {
+      Float8 h =
+          __builtin_shufflevector(sa[r], sb[r], 0, 1, 2, 3, 8, 9, 10, 11) +
+          __builtin_shufflevector(sa[r], sb[r], 4, 5, 6, 7, 12, 13, 14, 15);
+      h += __builtin_shufflevector(h, h, 2, 3, 0, 1, 6, 7, 4, 5);
+      h += __builtin_shufflevector(h, h, 1, 0, 3, 2, 5, 4, 7, 6);
+      da[g + r] = h[0];
+      db[g + r] = h[4];
+    }
   }
   da[n2 - 1] = db[n2 - 1] = 0.0f;
   for (int j2 = 0; j2 < n2; ++j2) {
     ya[j2] += ta[j2] + da[j2];
     yb[j2] += tb[j2] + db[j2];
   }
+}
+
+ROOMCAT_SIMD_CLONES
+void BlockProductRows(const float* __restrict k, const BlockLayout& layout,
+                      const float* __restrict xa, const float* __restrict xb,
+                      double* __restrict ya, double* __restrict yb,
+                      float* __restrict ta, float* __restrict tb,
+                      float* __restrict da, float* __restrict db) {
+  BlockProductImpl<1>(k, layout, xa, xb, ya, yb, ta, tb, da, db);
+}
+
+ROOMCAT_SIMD_CLONES
+void BlockProductGroups(const float* __restrict k, const BlockLayout& layout,
+                        const float* __restrict xa, const float* __restrict xb,
+                        double* __restrict ya, double* __restrict yb,
+                        float* __restrict ta, float* __restrict tb,
+                        float* __restrict da, float* __restrict db) {
+  BlockProductImpl<kGroupRows>(k, layout, xa, xb, ya, yb, ta, tb, da, db);
 }
 
 // y = Mq · xq for a dense symmetric float matrix, double accumulation.
@@ -377,6 +430,8 @@ class EdgeTableOperator final : public AffinityOperator {
     }
     e1_ = e1;
     params_ = p;
+    grouped_ = static_cast<std::int64_t>(table_.size() * sizeof(float)) <=
+               model.options().grouped_kernel_max_table_bytes;
   }
 
   void Multiply(const std::vector<double>& x,
@@ -393,10 +448,11 @@ class EdgeTableOperator final : public AffinityOperator {
         xf.data()[i1 * w + i2] = static_cast<float>(x[Row(i1) + i2]);
     }
     float* ta = scratch.data();
+    auto* product = grouped_ ? &BlockProductGroups : &BlockProductRows;
     std::size_t r = 0;
     for (int i1 = 0; i1 < n1_; ++i1) {
       for (int j1 = i1 + 1; j1 < n1_; ++j1, ++r) {
-        BlockProduct(table_.data() + r * layout_.floats, layout_,
+        product(table_.data() + r * layout_.floats, layout_,
                      xf.data() + i1 * w, xf.data() + j1 * w,
                      ye.data() + i1 * w, ye.data() + j1 * w, ta, ta + w,
                      ta + 2 * w, ta + 3 * w);
@@ -467,6 +523,7 @@ class EdgeTableOperator final : public AffinityOperator {
   EdgeArrays e1_;
   std::vector<float> col_d_, col_inv_, col_a_, col_v_, col_mask_;  // n2 x n2
   F2Params params_{};
+  bool grouped_ = true;  // BlockProductGroups, else BlockProductRows
   std::vector<double> diag_;
   std::vector<SparseEntry> rho_;
 };

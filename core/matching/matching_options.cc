@@ -48,6 +48,8 @@ Status MatchingOptions::Validate() const {
       CheckAtLeast("matching.max_dense_entries", max_dense_entries, 1),
       CheckAtLeast("matching.max_retained_table_bytes",
                    max_retained_table_bytes, 0),
+      CheckAtLeast("matching.grouped_kernel_max_table_bytes",
+                   grouped_kernel_max_table_bytes, 0),
       pruning.Validate(),
   });
 }

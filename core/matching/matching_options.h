@@ -69,6 +69,13 @@ struct MatchingOptions {
   // 32 MB covers tables up to about 72 x 72 nodes.
   std::int64_t max_retained_table_bytes = 32 << 20;
 
+  // Exact tables up to this many bytes use the M·x kernel that handles
+  // several table rows per load of x and y (best while the table stays in
+  // cache); larger tables stream row by row (best when memory-bound). Same
+  // answer either way; the crossover measured on the 2-core VM (1 MB L2,
+  // 32 MB L3) lies between 7 MB (50 nodes) and 107 MB (100 nodes).
+  std::int64_t grouped_kernel_max_table_bytes = 32 << 20;
+
   PruningOptions pruning;
 
   Status Validate() const;

@@ -304,11 +304,39 @@ TEST(FastMatcherTest, ReusedTableBufferGivesTheAnswerOfAFreshOne) {
   }
 }
 
-TEST(FastMatcherTest, RejectsNegativeRetainedTableBytes) {
+// Two M·x kernels (several table rows per pass over x and y, or one row at
+// a time), chosen by table size; they must give the same answer bit for bit.
+TEST(FastMatcherTest, RowAndRowGroupKernelsGiveTheSameAnswer) {
+  MatchingOptions grouped;
+  grouped.pruning.mode = PruningMode::kOff;
+  grouped.grouped_kernel_max_table_bytes = std::int64_t{1} << 40;
+  MatchingOptions rows = grouped;
+  rows.grouped_kernel_max_table_bytes = 0;
+  auto g = Fast(grouped);
+  auto r = Fast(rows);
+  for (int n : {2, 5, 9, 16, 23, 34}) {
+    SCOPED_TRACE("seed " + std::to_string(700 + n) + ", n=" +
+                 std::to_string(n));
+    const Graph a = testing::RandomGraph(n, 700 + n, {.extent = 2.0});
+    const Graph b = testing::NoisyCopy(testing::RandomGraph(n + 3, 800 + n),
+                                       {0.05, 0.1, 0.1, 0.05}, 900 + n);
+    const MatchResult mg = MatchOrDie(*g, a, b);
+    const MatchResult mr = MatchOrDie(*r, a, b);
+    EXPECT_EQ(mg.psi, mr.psi);
+    EXPECT_EQ(mg.assignment, mr.assignment);
+    EXPECT_EQ(mg.power_iterations, mr.power_iterations);
+  }
+}
+
+TEST(FastMatcherTest, RejectsNegativeBufferAndKernelLimits) {
   MatchingOptions o;
   o.max_retained_table_bytes = -1;
   EXPECT_THAT(MakeFastMatcher(o).status().message(),
               HasSubstr("max_retained_table_bytes"));
+  o = MatchingOptions{};
+  o.grouped_kernel_max_table_bytes = -1;
+  EXPECT_THAT(MakeFastMatcher(o).status().message(),
+              HasSubstr("grouped_kernel_max_table_bytes"));
 }
 
 TEST(FastMatcherTest, PruningKeepsIdenticalGraphsAtOneAndSaysSo) {
