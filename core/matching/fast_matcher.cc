@@ -5,11 +5,14 @@
 //   {i2, j2}: M[(i1,i2),(j1,j2)] = M[(j1,j2),(i1,i2)] = M[(i1,j2),(j1,i2)] =
 //   F[{i1,j1}][{i2,j2}]. The f2 values are computed once per unordered edge
 //   pair (|E1|·|E2|, a quarter of M) with a vectorized exp over
-//   structure-of-arrays edge attributes and stored once: one packed upper
-//   triangle per G1 edge, so every stored float serves four products of M·x.
-//   The table is written without zero-filling, in huge pages (page faults
-//   and the memset of the earlier full-square table were 2/3 of the time at
-//   100 nodes). Accumulation is in double across blocks.
+//   structure-of-arrays edge attributes and stored once: one upper triangle
+//   per G1 edge (BlockLayout), so every stored float serves four products of
+//   M·x (BlockProductRows / BlockProductGroups). The table is written without
+//   zero-filling, in huge pages, and its buffer is kept per thread for the
+//   next match when small (page faults and the memset of the earlier
+//   full-square table were 2/3 of the time at 100 nodes). IPFP's M·b
+//   recomputes the few f2 values it needs instead of gathering them.
+//   Accumulation is in double across blocks. See tests/bench/RESULTS.md.
 // * Pruned mode (options.pruning). Each node keeps only its
 //   candidates_per_node best partners ranked by an approximate M·1 (edge
 //   histograms per node and f2 at histogram-bin centres), and M restricted to

@@ -21,9 +21,9 @@ enum class PruningMode {
 
 struct PruningOptions {
   PruningMode mode = PruningMode::kAuto;
-  // kAuto prunes above this many floats in the exact table (n1(n1−1)/2 ·
-  // n2(n2−1)/2: 100 x 100 nodes need 24.5 M, 126 x 126 63 M; 64 M floats =
-  // 256 MB).
+  // kAuto prunes above this many floats in the exact table (about
+  // n1²/2 · n2²/2 plus row padding: 100 x 100 nodes need 26.7 M, 124 x 124
+  // 62 M; 64 M floats = 256 MB).
   std::int64_t max_exact_table_entries = 64'000'000;
   // Partners kept per node of either graph, ranked by an approximate M·1.
   int candidates_per_node = 24;
@@ -66,7 +66,7 @@ struct MatchingOptions {
   // The fast solver keeps, per thread, its largest exact table of at most
   // this many bytes for the next match instead of freeing it (fresh tables'
   // page faults were ~20 % of batch time at 33 nodes); 0 never keeps one.
-  // 32 MB covers tables up to about 72 x 72 nodes.
+  // 32 MB covers tables up to about 74 x 74 nodes.
   std::int64_t max_retained_table_bytes = 32 << 20;
 
   // Exact tables up to this many bytes use the M·x kernel that handles
