@@ -73,7 +73,10 @@ void PrintMatrix(const std::string& name,
   for (double d : diag) msr += d;
   msr /= std::max<std::size_t>(1, diag.size());
   for (double d : diag) var += (d - msr) * (d - msr);
-  const double std_dev = std::sqrt(var / std::max<std::size_t>(1, diag.size()));
+  // The paper's Std is the sample standard deviation (n − 1) of the
+  // diagonal: Table 4's 34.95 / 25.55 come out only that way.
+  const double std_dev =
+      std::sqrt(var / std::max<std::size_t>(1, diag.size() - 1));
   std::printf("Msr %.2f  Acc %.2f  Std %.2f  (%d rooms)\n", msr,
               total ? 100.0 * correct / total : 0.0, std_dev, total);
 }
