@@ -6,7 +6,7 @@
 //
 // usage: baselines_eval --dataset DIR [--protocol loo|flat] [--baseline
 // NAME]...
-//                       [--threads N] [--max-folds K]
+//                       [--threads N] [--max-folds K] [--mozos-vote soft|hard]
 // --max-folds K runs only K folds spread over the protocol's folds (a quick
 // look; the matrix then covers only their test rooms).
 
@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "core/baselines/mozos_adaboost.h"
 #include "core/baselines/room_classifier.h"
 #include "core/common/categories.h"
 #include "core/common/thread_pool.h"
@@ -41,6 +42,7 @@ struct Args {
   std::vector<std::string> baselines;
   int threads = 2;
   int max_folds = 0;
+  std::string mozos_vote = "soft";  // MozosOptions::vote
 };
 
 struct Room {
@@ -96,6 +98,8 @@ int main(int argc, char** argv) {
       a.baselines.push_back(value());
     else if (f == "--threads")
       a.threads = std::atoi(value().c_str());
+    else if (f == "--mozos-vote")
+      a.mozos_vote = value();
     else if (f == "--max-folds")
       a.max_folds = std::atoi(value().c_str());
     else {
@@ -155,7 +159,11 @@ int main(int argc, char** argv) {
       for (std::size_t r = 0; r < rooms.size(); ++r) {
         if (!held[r]) train.push_back({&rooms[r].session, rooms[r].category});
       }
-      auto classifier = roomcat::baselines::MakeBaseline(name);
+      roomcat::baselines::MozosOptions mozos;
+      mozos.vote = a.mozos_vote;
+      auto classifier = name == "mozos-adaboost"
+                            ? roomcat::baselines::MakeMozosAdaBoost(mozos)
+                            : roomcat::baselines::MakeBaseline(name);
       if (!classifier.ok()) return Fail(classifier.status());
       if (Status s = (*classifier)->Train(train, cats, &pool); !s.ok())
         return Fail(s);
