@@ -40,6 +40,13 @@ Result<std::unique_ptr<RoomcatClient>> RoomcatClient::Connect(const ClientOption
   // A name resolving to several replicas (dns:///roomcat:50051, the headless
   // Service of deploy/k8s) spreads calls over all of them (SPEC §12).
   args.SetLoadBalancingPolicyName("round_robin");
+  if (options.initial_reconnect_backoff_ms > 0) {
+    args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, options.initial_reconnect_backoff_ms);
+    args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, options.initial_reconnect_backoff_ms);
+  }
+  if (options.max_reconnect_backoff_ms > 0) {
+    args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, options.max_reconnect_backoff_ms);
+  }
   auto channel = grpc::CreateCustomChannel(options.address, creds, args);
   return std::make_unique<RoomcatClient>(std::move(channel), options);
 }
@@ -85,7 +92,15 @@ Result<HealthReport> RoomcatClient::Health() {
     if (!s.ok()) return CallError(s, "health check");
     *out = response.status();
   }
-  RC_ASSIGN_OR_RETURN(report.info, GetServerInfo());
+  auto info = GetServerInfo();
+  if (info.ok()) {
+    report.info = std::move(*info);
+  } else if (info.status().code() == StatusCode::kUnauthenticated ||
+             info.status().code() == StatusCode::kPermissionDenied) {
+    report.info_error = info.status().message();
+  } else {
+    return info.status();
+  }
   return report;
 }
 

@@ -23,6 +23,11 @@ struct ClientOptions {
   double deadline_s = 10.0;                 // per call
   std::string token;                        // bearer token, if the server wants one
   std::string tls_ca_path;                  // PEM CA: use TLS when set
+  // Bounds on gRPC's own reconnection backoff (0 = gRPC's defaults, which
+  // grow to 120 s): a long-lived client such as a follower sets them so it
+  // notices a restarted server soon.
+  int initial_reconnect_backoff_ms = 0;
+  int max_reconnect_backoff_ms = 0;
 };
 
 struct HealthReport {
@@ -31,6 +36,9 @@ struct HealthReport {
   grpc::health::v1::HealthCheckResponse::ServingStatus server;
   grpc::health::v1::HealthCheckResponse::ServingStatus categorizer;
   v1::ServerInfo info;
+  // Why `info` is empty, when the server refused GetServerInfo (a server
+  // with robot tokens and a call without one: health itself needs none).
+  std::string info_error;
 };
 
 class RoomcatClient {

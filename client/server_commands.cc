@@ -89,6 +89,14 @@ int RunHealth(const ClientOptions& options, const std::vector<std::string>& args
   auto report = (*client)->Health();
   if (!report.ok()) return Fail(report.status());
   const auto& info = report->info;
+  if (!report->info_error.empty()) {
+    std::cout << "server       " << options.address << "\n"
+              << "liveness     " << ServingStatusName(report->server) << "\n"
+              << "categorizer  " << ServingStatusName(report->categorizer) << "\n"
+              << "details      not shown: " << report->info_error << "\n";
+    return report->server == grpc::health::v1::HealthCheckResponse::SERVING ? kExitOk
+                                                                            : kExitNotServing;
+  }
   std::cout << "server       " << options.address << " (roomcatd " << info.version() << ")\n"
             << "liveness     " << ServingStatusName(report->server) << "\n"
             << "categorizer  " << ServingStatusName(report->categorizer)

@@ -1,9 +1,12 @@
 # server: roomcatd. Depends on storage and core; the only place (with the
 # client library) that links gRPC.
 add_library(roomcat_server_lib
+  auth.cc
   config.cc
   dictionary_handlers.cc
   dictionary_registry.cc
+  follower.cc
+  metrics.cc
   server.cc
   service_impl.cc
   session_handler.cc
@@ -14,11 +17,13 @@ target_compile_definitions(roomcat_server_lib PUBLIC
     ROOMCAT_VERSION_STRING="${PROJECT_VERSION}")
 target_link_libraries(roomcat_server_lib PUBLIC
   roomcat_proto
+  roomcat_client
   roomcat_storage
   roomcat_core_categorize
   roomcat_core_common
   gRPC::grpc++
   gRPC::grpc++_reflection
+  PRIVATE prometheus-cpp::pull
 )
 
 add_executable(roomcatd main.cc)

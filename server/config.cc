@@ -1,6 +1,7 @@
 #include "server/config.h"
 
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <vector>
 
@@ -102,6 +103,11 @@ void ApplyDefaults(v1::ServerOptions* o) {
   if (!v->has_min_side_ratio()) v->set_min_side_ratio(1.0 / 3.0);
   if (!v->has_max_overlap()) v->set_max_overlap(0.9);
 
+  auto* u = o->mutable_upstream();
+  if (!u->has_initial_backoff_s()) u->set_initial_backoff_s(0.5);
+  if (!u->has_max_backoff_s()) u->set_max_backoff_s(30);
+  if (!u->has_forward_interval_s()) u->set_forward_interval_s(5);
+
   auto* g = o->mutable_learning();
   if (!g->has_batch_size()) g->set_batch_size(2000);
   if (!g->has_max_dictionary_size()) g->set_max_dictionary_size(5000);
@@ -117,8 +123,25 @@ Status ValidateServerOptions(const v1::ServerOptions& o) {
   if (o.tls().cert_path().empty() != o.tls().key_path().empty()) {
     return InvalidArgumentError("tls.cert_path and tls.key_path must be set together");
   }
+  std::map<std::string, std::string> robot_of_token;
   for (const auto& [robot, token] : o.auth().robot_tokens()) {
     if (token.empty()) return InvalidArgumentError("auth.robot_tokens['" + robot + "'] is empty");
+    // A shared token could not tell the robots apart (sessions are checked
+    // against the token's robot).
+    auto [it, fresh] = robot_of_token.emplace(token, robot);
+    if (!fresh) {
+      return InvalidArgumentError("auth.robot_tokens: robots '" + it->second + "' and '" + robot +
+                                  "' share a token; give each robot its own");
+    }
+  }
+  for (const std::string& relay : o.auth().relay_robots()) {
+    if (!o.auth().robot_tokens().contains(relay)) {
+      return InvalidArgumentError("auth.relay_robots: '" + relay +
+                                  "' has no entry in auth.robot_tokens");
+    }
+  }
+  if (o.upstream_address() == o.listen_address()) {
+    return InvalidArgumentError("upstream_address is this server's own listen_address");
   }
   const auto& s = o.session_limits();
   const auto& m = o.matching();
@@ -127,6 +150,10 @@ Status ValidateServerOptions(const v1::ServerOptions& o) {
   const auto& g = o.learning();
   return FirstError({
       CheckMin("compute_threads", o.compute_threads(), 0),
+      CheckPositive("upstream.initial_backoff_s", o.upstream().initial_backoff_s()),
+      CheckMin("upstream.max_backoff_s", o.upstream().max_backoff_s(),
+               o.upstream().initial_backoff_s()),
+      CheckPositive("upstream.forward_interval_s", o.upstream().forward_interval_s()),
       CheckMin("max_queued_tasks", o.max_queued_tasks(), 1),
       CheckPositive("default_deadline_s", o.default_deadline_s()),
       CheckMin("shutdown_grace_s", o.shutdown_grace_s(), 0),

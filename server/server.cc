@@ -73,6 +73,10 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
   log->info("store {} open (active dictionary: {})", options.database_path(),
             self->registry_->ActiveVersion().empty() ? "none" : self->registry_->ActiveVersion());
 
+  self->auth_ = std::make_unique<Authenticator>(options.auth());
+  if (self->auth_->enabled()) {
+    log->info("robot tokens required ({} robots)", options.auth().robot_tokens_size());
+  }
   self->service_ = std::make_unique<RoomCategorizerService>(self.get());
 
   RC_ASSIGN_OR_RETURN(auto credentials, MakeCredentials(options.tls()));
@@ -84,6 +88,20 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(options.listen_address(), credentials, &self->port_);
   builder.RegisterService(self->service_.get());
+  if (!options.metrics_address().empty()) {
+    RoomcatServer* server = self.get();
+    MetricSources sources{
+        .queue_depth = [server] { return static_cast<double>(server->compute_->queue_depth()); },
+        .queue_capacity = [server] { return static_cast<double>(server->compute_->max_queue()); },
+        .compute_threads = [server] { return static_cast<double>(server->compute_->num_threads()); },
+        .active_sessions = [server] { return static_cast<double>(server->active_sessions_.load()); },
+        .dictionary_version = [server] { return server->registry_->ActiveVersion(); },
+    };
+    RC_ASSIGN_OR_RETURN(self->metrics_, ServerMetrics::Start(options.metrics_address(), sources));
+    std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> creators;
+    creators.push_back(self->metrics_->NewInterceptorFactory());
+    builder.experimental().SetInterceptorCreators(std::move(creators));
+  }
   builder.SetMaxReceiveMessageSize(static_cast<int>(options.max_message_bytes()));
   builder.SetMaxSendMessageSize(static_cast<int>(options.max_message_bytes()));
   self->server_ = builder.BuildAndStart();
@@ -98,6 +116,11 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
       [health](bool ready) { health->SetServingStatus(kHealthServiceName, ready); });
   log->info("listening on {} ({} compute threads, queue {})", self->address(),
             self->compute_->num_threads(), self->compute_->max_queue());
+  if (!options.upstream_address().empty()) {
+    self->follower_ =
+        std::make_unique<Follower>(options, self->registry_.get(), self->training_.get());
+    RC_RETURN_IF_ERROR(self->follower_->Start().WithContext("upstream_address"));
+  }
   return self;
 }
 
@@ -121,6 +144,7 @@ void RoomcatServer::Shutdown() {
     registry_->SetReadinessCallback(nullptr);
     server_->GetHealthCheckService()->SetServingStatus(false);
     registry_->CloseAll();  // watch streams end instead of holding shutdown
+    if (follower_) follower_->Shutdown();  // its imports need the registry
     const auto deadline =
         std::chrono::system_clock::now() +
         std::chrono::milliseconds(static_cast<int64_t>(options_.shutdown_grace_s() * 1000));

@@ -18,6 +18,7 @@
 #include "core/common/thread_pool.h"
 #include "roomcat/v1/options.pb.h"
 #include "server/dictionary_registry.h"
+#include "server/metrics.h"
 #include "server/service_impl.h"
 #include "storage/dictionary_store.h"
 #include "storage/sqlite.h"
@@ -44,6 +45,10 @@ class RoomcatServer : public ServiceContext {
   int port() const { return port_; }
   // host:port clients can dial.
   std::string address() const;
+  // The Prometheus HTTP port, 0 when metrics are off.
+  int metrics_port() const { return metrics_ ? metrics_->port() : 0; }
+  // Follow mode: the follower (tests read its stats); null when standalone.
+  Follower* follower() const { return follower_.get(); }
 
   // An in-process channel to this server (tests, local tools).
   std::shared_ptr<grpc::Channel> InProcessChannel();
@@ -63,6 +68,9 @@ class RoomcatServer : public ServiceContext {
   ThreadPool* Compute() const override { return compute_.get(); }
   storage::TrainingStore* Training() const override { return training_.get(); }
   Retrainer* Retraining() const override { return retrainer_.get(); }
+  const Authenticator* Auth() const override { return auth_.get(); }
+  std::atomic<int>* ActiveSessions() const override { return &active_sessions_; }
+  Follower* Following() const override { return follower_.get(); }
 
  private:
   explicit RoomcatServer(const v1::ServerOptions& options);
@@ -73,8 +81,13 @@ class RoomcatServer : public ServiceContext {
   std::unique_ptr<storage::TrainingStore> training_;
   std::unique_ptr<DictionaryRegistry> registry_;
   std::unique_ptr<Retrainer> retrainer_;
+  std::unique_ptr<Follower> follower_;
+  std::unique_ptr<Authenticator> auth_;
   std::unique_ptr<ThreadPool> compute_;
   std::unique_ptr<RoomCategorizerService> service_;
+  mutable std::atomic<int> active_sessions_{0};
+  // Before server_: the interceptors it runs point at it.
+  std::unique_ptr<ServerMetrics> metrics_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
   std::once_flag shutdown_once_;

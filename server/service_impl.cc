@@ -40,12 +40,17 @@ const std::vector<RpcAvailability>& RpcTable() {
 
 grpc::ServerBidiReactor<v1::SessionRequest, v1::SessionUpdate>*
 RoomCategorizerService::Session(grpc::CallbackServerContext* ctx) {
-  return NewSessionReactor(ctx, context_->Registry(), context_->Compute(), context_->Options());
+  auto caller = context_->Auth()->Authenticate(*ctx);
+  if (!caller.ok()) return new RejectedBidiReactor<v1::SessionRequest, v1::SessionUpdate>(ToGrpcStatus(caller.status()));
+  return NewSessionReactor(ctx, context_->Registry(), context_->Compute(), context_->Options(),
+                           std::move(*caller), context_->ActiveSessions());
 }
 
 grpc::ServerUnaryReactor* RoomCategorizerService::Categorize(grpc::CallbackServerContext* ctx,
                                                              const v1::CategorizeRequest* request,
                                                              v1::Categorization* response) {
+  auto caller = context_->Auth()->Authenticate(*ctx);
+  if (!caller.ok()) return FinishUnary(ctx, ToGrpcStatus(caller.status()));
   auto active = context_->Registry()->Active();
   if (!active) {
     return FinishUnary(ctx, grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
@@ -56,6 +61,9 @@ grpc::ServerUnaryReactor* RoomCategorizerService::Categorize(grpc::CallbackServe
       sensor::FromProto(request->session()));
   if (!session->ok()) return FinishUnary(ctx, ToGrpcStatus(session->status()));
   if (const Status s = sensor::ValidateRoomSession(**session); !s.ok()) {
+    return FinishUnary(ctx, ToGrpcStatus(s));
+  }
+  if (const Status s = caller->MaySpeakFor((*session)->robot_id, "the session"); !s.ok()) {
     return FinishUnary(ctx, ToGrpcStatus(s));
   }
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
@@ -87,18 +95,36 @@ grpc::ServerUnaryReactor* RoomCategorizerService::Categorize(grpc::CallbackServe
 }
 
 grpc::ServerReadReactor<v1::SessionRequest>* RoomCategorizerService::UploadSession(
-    grpc::CallbackServerContext*, v1::UploadSessionResponse* response) {
-  return NewUploadReactor(context_->Training(), context_->Options(), response);
+    grpc::CallbackServerContext* ctx, v1::UploadSessionResponse* response) {
+  auto caller = context_->Auth()->Authenticate(*ctx);
+  if (!caller.ok()) return new RejectedReadReactor<v1::SessionRequest>(ToGrpcStatus(caller.status()));
+  Follower* follower = context_->Following();
+  std::function<void()> on_stored;
+  if (follower != nullptr) on_stored = [follower] { follower->SessionStored(); };
+  return NewUploadReactor(context_->Training(), context_->Options(), response,
+                          std::move(*caller), std::move(on_stored));
 }
 
 grpc::ServerWriteReactor<v1::RetrainProgress>* RoomCategorizerService::Retrain(
-    grpc::CallbackServerContext*, const v1::RetrainRequest* request) {
+    grpc::CallbackServerContext* ctx, const v1::RetrainRequest* request) {
+  auto caller = context_->Auth()->Authenticate(*ctx);
+  if (!caller.ok()) return new RejectedWriteReactor<v1::RetrainProgress>(ToGrpcStatus(caller.status()));
+  if (context_->Following() != nullptr) {
+    // A follower's versions come from upstream; one trained here would be
+    // replaced by the upstream's next activation.
+    return new RejectedWriteReactor<v1::RetrainProgress>(grpc::Status(
+        grpc::StatusCode::FAILED_PRECONDITION,
+        "this roomcatd follows " + context_->UpstreamAddress() +
+            ": retrain there (labelled sessions uploaded here are forwarded to it)"));
+  }
   return context_->Retraining()->NewReactor(*request);
 }
 
 grpc::ServerUnaryReactor* RoomCategorizerService::ListDictionaries(
     grpc::CallbackServerContext* ctx, const v1::ListDictionariesRequest*,
     v1::ListDictionariesResponse* response) {
+  auto caller = context_->Auth()->Authenticate(*ctx);
+  if (!caller.ok()) return FinishUnary(ctx, ToGrpcStatus(caller.status()));
   auto list = context_->Registry()->store()->List();
   if (!list.ok()) return FinishUnary(ctx, ToGrpcStatus(list.status()));
   for (auto& info : *list) {
@@ -111,6 +137,8 @@ grpc::ServerUnaryReactor* RoomCategorizerService::ListDictionaries(
 grpc::ServerUnaryReactor* RoomCategorizerService::GetDictionary(
     grpc::CallbackServerContext* ctx, const v1::GetDictionaryRequest* request,
     v1::DictionaryInfo* response) {
+  auto caller = context_->Auth()->Authenticate(*ctx);
+  if (!caller.ok()) return FinishUnary(ctx, ToGrpcStatus(caller.status()));
   std::string version = request->version();
   if (version.empty()) version = context_->ActiveDictionaryVersion();
   if (version.empty()) {
@@ -124,12 +152,16 @@ grpc::ServerUnaryReactor* RoomCategorizerService::GetDictionary(
 }
 
 grpc::ServerWriteReactor<v1::DictionaryChunk>* RoomCategorizerService::ExportDictionary(
-    grpc::CallbackServerContext*, const v1::ExportDictionaryRequest* request) {
+    grpc::CallbackServerContext* ctx, const v1::ExportDictionaryRequest* request) {
+  auto caller = context_->Auth()->Authenticate(*ctx);
+  if (!caller.ok()) return new RejectedWriteReactor<v1::DictionaryChunk>(ToGrpcStatus(caller.status()));
   return NewExportReactor(context_->Registry(), *request, context_->Options().export_chunk_bytes());
 }
 
 grpc::ServerReadReactor<v1::DictionaryChunk>* RoomCategorizerService::ImportDictionary(
-    grpc::CallbackServerContext*, v1::DictionaryInfo* response) {
+    grpc::CallbackServerContext* ctx, v1::DictionaryInfo* response) {
+  auto caller = context_->Auth()->Authenticate(*ctx);
+  if (!caller.ok()) return new RejectedReadReactor<v1::DictionaryChunk>(ToGrpcStatus(caller.status()));
   return NewImportReactor(context_->Registry(), response,
                           context_->Options().max_dictionary_bytes());
 }
@@ -137,6 +169,8 @@ grpc::ServerReadReactor<v1::DictionaryChunk>* RoomCategorizerService::ImportDict
 grpc::ServerUnaryReactor* RoomCategorizerService::ActivateDictionary(
     grpc::CallbackServerContext* ctx, const v1::ActivateDictionaryRequest* request,
     v1::DictionaryInfo* response) {
+  auto caller = context_->Auth()->Authenticate(*ctx);
+  if (!caller.ok()) return FinishUnary(ctx, ToGrpcStatus(caller.status()));
   if (request->version().empty()) {
     return FinishUnary(ctx, grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
                                          "ActivateDictionary needs a version"));
@@ -149,12 +183,16 @@ grpc::ServerUnaryReactor* RoomCategorizerService::ActivateDictionary(
 
 grpc::ServerWriteReactor<v1::DictionaryEvent>* RoomCategorizerService::WatchDictionaries(
     grpc::CallbackServerContext* ctx, const v1::WatchDictionariesRequest* request) {
+  auto caller = context_->Auth()->Authenticate(*ctx);
+  if (!caller.ok()) return new RejectedWriteReactor<v1::DictionaryEvent>(ToGrpcStatus(caller.status()));
   return NewWatchReactor(context_->Registry(), ctx, *request);
 }
 
 grpc::ServerUnaryReactor* RoomCategorizerService::GetServerInfo(
     grpc::CallbackServerContext* ctx, const v1::GetServerInfoRequest*,
     v1::ServerInfo* response) {
+  auto caller = context_->Auth()->Authenticate(*ctx);
+  if (!caller.ok()) return FinishUnary(ctx, ToGrpcStatus(caller.status()));
   response->set_version(std::string(kRoomcatVersion));
   response->set_active_dictionary(context_->ActiveDictionaryVersion());
   response->set_compute_threads(context_->ComputeThreads());

@@ -5,13 +5,16 @@
 // streaming RPC. Handlers touch shared server state only through
 // ServiceContext; network threads never compute.
 
+#include <atomic>
 #include <string>
 #include <vector>
 
 #include "core/common/thread_pool.h"
 #include "roomcat/v1/options.pb.h"
 #include "roomcat/v1/service.grpc.pb.h"
+#include "server/auth.h"
 #include "server/dictionary_registry.h"
+#include "server/follower.h"
 #include "server/training_handlers.h"
 
 namespace roomcat::server {
@@ -28,6 +31,11 @@ class ServiceContext {
   virtual ThreadPool* Compute() const = 0;
   virtual storage::TrainingStore* Training() const = 0;
   virtual Retrainer* Retraining() const = 0;
+  virtual const Authenticator* Auth() const = 0;
+  // Open Session streams (the session handler counts them in and out).
+  virtual std::atomic<int>* ActiveSessions() const = 0;
+  // Follow mode only (else null): told when a labelled session was stored.
+  virtual Follower* Following() const = 0;
 };
 
 // RPC names and whether this build serves them; the README's table of live

@@ -36,8 +36,13 @@ struct PendingImage {
 class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::SessionUpdate> {
  public:
   SessionReactor(DictionaryRegistry* registry, ThreadPool* compute,
-                 const v1::ServerOptions& options)
-      : registry_(registry), compute_(compute), limits_(options.session_limits()) {
+                 const v1::ServerOptions& options, Caller caller,
+                 std::atomic<int>* active_sessions)
+      : registry_(registry),
+        compute_(compute),
+        limits_(options.session_limits()),
+        caller_(std::move(caller)),
+        active_sessions_(active_sessions) {
     StartRead(&request_);
   }
 
@@ -83,6 +88,7 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
     std::unique_lock<std::mutex> lock(mutex_);
     tasks_idle_.wait(lock, [this] { return outstanding_ == 0; });
     lock.unlock();
+    active_sessions_->fetch_sub(1);
     delete this;
   }
 
@@ -113,6 +119,7 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
   Status OnStartLocked(const v1::SessionStart& start) {
     if (dictionary_) return InvalidArgumentError("a second `start` in one session");
     if (start.robot_id().empty()) return InvalidArgumentError("start.robot_id is empty");
+    RC_RETURN_IF_ERROR(caller_.MaySpeakFor(start.robot_id(), "the session"));
     auto active = registry_->Active();
     if (!active) {
       return FailedPreconditionError("no dictionary is active: train or import one and activate it");
@@ -388,6 +395,8 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
   DictionaryRegistry* registry_;
   ThreadPool* compute_;
   const v1::SessionLimits& limits_;  // lives in the server's options
+  const Caller caller_;
+  std::atomic<int>* const active_sessions_;  // counted in by NewSessionReactor
   v1::SessionRequest request_;  // the read in flight
 
   std::mutex mutex_;  // guards everything below
@@ -425,8 +434,18 @@ void FillCategorization(const categorize::RoomAnswer& answer, const CategorySet&
 
 grpc::ServerBidiReactor<v1::SessionRequest, v1::SessionUpdate>* NewSessionReactor(
     grpc::CallbackServerContext*, DictionaryRegistry* registry, ThreadPool* compute,
-    const v1::ServerOptions& options) {
-  return new SessionReactor(registry, compute, options);
+    const v1::ServerOptions& options, Caller caller, std::atomic<int>* active_sessions) {
+  const int limit = options.session_limits().max_active_sessions();
+  // Count in first, then check, so two racing calls cannot both take the
+  // last slot.
+  if (active_sessions->fetch_add(1) >= limit) {
+    active_sessions->fetch_sub(1);
+    return new RejectedBidiReactor<v1::SessionRequest, v1::SessionUpdate>(
+        grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                     "roomcatd has " + std::to_string(limit) +
+                         " open sessions (session_limits.max_active_sessions): retry later"));
+  }
+  return new SessionReactor(registry, compute, options, std::move(caller), active_sessions);
 }
 
 }  // namespace roomcat::server

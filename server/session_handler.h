@@ -8,20 +8,25 @@
 // Network threads only parse, check and enqueue: every LMVG build, graph
 // matching and vision extraction runs on the compute pool. A full pool
 // answers RESOURCE_EXHAUSTED; bad input answers INVALID_ARGUMENT naming the
-// message; per-session limits bound memory.
+// message; per-session limits bound memory; beyond
+// session_limits.max_active_sessions open streams a new one is refused with
+// RESOURCE_EXHAUSTED.
+
+#include <atomic>
 
 #include <grpcpp/grpcpp.h>
 
 #include "core/common/thread_pool.h"
 #include "roomcat/v1/options.pb.h"
 #include "roomcat/v1/service.grpc.pb.h"
+#include "server/auth.h"
 #include "server/dictionary_registry.h"
 
 namespace roomcat::server {
 
 grpc::ServerBidiReactor<v1::SessionRequest, v1::SessionUpdate>* NewSessionReactor(
     grpc::CallbackServerContext* ctx, DictionaryRegistry* registry, ThreadPool* compute,
-    const v1::ServerOptions& options);
+    const v1::ServerOptions& options, Caller caller, std::atomic<int>* active_sessions);
 
 // Fills a Categorization from a room answer (shared with the one-shot RPC).
 void FillCategorization(const categorize::RoomAnswer& answer, const CategorySet& categories,

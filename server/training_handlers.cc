@@ -22,8 +22,13 @@ int64_t NowUnixMs() {
 class UploadReactor : public grpc::ServerReadReactor<v1::SessionRequest> {
  public:
   UploadReactor(storage::TrainingStore* store, const v1::ServerOptions& options,
-                v1::UploadSessionResponse* response)
-      : store_(store), limits_(options.session_limits()), response_(response) {
+                v1::UploadSessionResponse* response, Caller caller,
+                std::function<void()> on_stored)
+      : store_(store),
+        limits_(options.session_limits()),
+        response_(response),
+        caller_(std::move(caller)),
+        on_stored_(std::move(on_stored)) {
     StartRead(&request_);
   }
 
@@ -65,6 +70,7 @@ class UploadReactor : public grpc::ServerReadReactor<v1::SessionRequest> {
           return InvalidArgumentError("an upload is for training: start.category must be set");
         }
         if (r.start().robot_id().empty()) return InvalidArgumentError("start.robot_id is empty");
+        RC_RETURN_IF_ERROR(caller_.MaySpeakFor(r.start().robot_id(), "the upload"));
         auto c = CategorySet::Default().Find(r.start().category());
         if (!c.ok()) return InvalidArgumentError(c.status().message());
         *recorded_.mutable_start() = r.start();
@@ -126,6 +132,10 @@ class UploadReactor : public grpc::ServerReadReactor<v1::SessionRequest> {
     // The whole session must be valid before anything is stored.
     RC_ASSIGN_OR_RETURN(sensor::RoomSession session, sensor::FromProto(recorded_));
     RC_RETURN_IF_ERROR(sensor::ValidateRoomSession(session));
+    if (recorded_.scans_size() == 0 && recorded_.images_size() == 0) {
+      return InvalidArgumentError(
+          "the upload has no scans and no images: nothing to learn from, nothing was stored");
+    }
     v1::TrainingSessionInfo info;
     info.set_session_id(recorded_.start().session_id());
     info.set_robot_id(recorded_.start().robot_id());
@@ -135,6 +145,7 @@ class UploadReactor : public grpc::ServerReadReactor<v1::SessionRequest> {
     info.set_images(recorded_.images_size());
     info.set_received_unix_ms(NowUnixMs());
     RC_RETURN_IF_ERROR(store_->PutSession(info, {}, recorded_.SerializeAsString()));
+    if (on_stored_) on_stored_();
     Logger("server")->info("stored training session {} ({}, {} scans, {} images)",
                            info.session_id(), info.category(), info.scans(), info.images());
     *response_->mutable_session() = info;
@@ -144,6 +155,8 @@ class UploadReactor : public grpc::ServerReadReactor<v1::SessionRequest> {
   storage::TrainingStore* store_;
   const v1::SessionLimits& limits_;
   v1::UploadSessionResponse* response_;
+  const Caller caller_;
+  const std::function<void()> on_stored_;  // e.g. wakes the follower's forwarding
   v1::SessionRequest request_;
   v1::RecordedSession recorded_;
   std::map<std::string, std::pair<v1::Image, std::string>> images_;
@@ -155,8 +168,10 @@ class UploadReactor : public grpc::ServerReadReactor<v1::SessionRequest> {
 
 grpc::ServerReadReactor<v1::SessionRequest>* NewUploadReactor(storage::TrainingStore* store,
                                                               const v1::ServerOptions& options,
-                                                              v1::UploadSessionResponse* response) {
-  return new UploadReactor(store, options, response);
+                                                              v1::UploadSessionResponse* response,
+                                                              Caller caller,
+                                                              std::function<void()> on_stored) {
+  return new UploadReactor(store, options, response, std::move(caller), std::move(on_stored));
 }
 
 // Streams the progress of one retraining run to its caller.

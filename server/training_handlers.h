@@ -5,6 +5,7 @@
 // dictionary version learned from every stored session, progress streamed).
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -14,6 +15,7 @@
 #include "core/categorize/trainer.h"
 #include "roomcat/v1/options.pb.h"
 #include "roomcat/v1/service.grpc.pb.h"
+#include "server/auth.h"
 #include "server/dictionary_registry.h"
 #include "storage/training_store.h"
 
@@ -21,7 +23,9 @@ namespace roomcat::server {
 
 grpc::ServerReadReactor<v1::SessionRequest>* NewUploadReactor(storage::TrainingStore* store,
                                                               const v1::ServerOptions& options,
-                                                              v1::UploadSessionResponse* response);
+                                                              v1::UploadSessionResponse* response,
+                                                              Caller caller,
+                                                              std::function<void()> on_stored);
 
 // Runs at most one retraining at a time on its own thread (joined in
 // Shutdown), using the compute pool for the parallel parts.

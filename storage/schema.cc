@@ -51,6 +51,12 @@ BEGIN SELECT RAISE(ABORT, 'dictionary versions are never deleted'); END;
     {3, "raw recorded training sessions (retraining relearns the vocabulary)", R"sql(
 ALTER TABLE training_sessions ADD COLUMN recorded BLOB NOT NULL DEFAULT x'';
 )sql"},
+    {4, "sessions a follower has forwarded upstream (survives restarts)", R"sql(
+CREATE TABLE upstream_forwarded(
+  session_id TEXT PRIMARY KEY REFERENCES training_sessions(session_id) ON DELETE CASCADE,
+  forwarded_unix_ms INTEGER NOT NULL
+) WITHOUT ROWID;
+)sql"},
 };
 
 }  // namespace

@@ -71,6 +71,44 @@ class SqliteTrainingStore final : public TrainingStore {
     return out;
   }
 
+  Result<std::vector<std::pair<std::string, std::string>>> LoadUnforwarded(int limit) override {
+    std::lock_guard<std::mutex> lock(db_->operation_mutex());
+    RC_ASSIGN_OR_RETURN(auto stmt, db_->Prepare(
+                                       "SELECT s.session_id, s.recorded FROM training_sessions s "
+                                       "LEFT JOIN upstream_forwarded f USING(session_id) "
+                                       "WHERE f.session_id IS NULL AND length(s.recorded) > 0 "
+                                       "ORDER BY s.received_unix_ms, s.session_id LIMIT ?"));
+    RC_RETURN_IF_ERROR(stmt->BindInt(1, limit));
+    std::vector<std::pair<std::string, std::string>> out;
+    for (;;) {
+      RC_ASSIGN_OR_RETURN(const bool row, stmt->Step());
+      if (!row) break;
+      out.emplace_back(stmt->ColumnText(0), stmt->ColumnBlob(1));
+    }
+    return out;
+  }
+
+  Status MarkForwarded(const std::string& session_id, std::int64_t unix_ms) override {
+    std::lock_guard<std::mutex> lock(db_->operation_mutex());
+    RC_ASSIGN_OR_RETURN(Transaction tx, db_->BeginImmediate());
+    {
+      RC_ASSIGN_OR_RETURN(auto exists,
+                          db_->Prepare("SELECT 1 FROM training_sessions WHERE session_id=?"));
+      RC_RETURN_IF_ERROR(exists->BindText(1, session_id));
+      RC_ASSIGN_OR_RETURN(const bool row, exists->Step());
+      if (!row) return NotFoundError("no training session '" + session_id + "'");
+    }
+    {
+      RC_ASSIGN_OR_RETURN(auto ins, db_->Prepare(
+                                        "INSERT OR IGNORE INTO upstream_forwarded(session_id, "
+                                        "forwarded_unix_ms) VALUES(?, ?)"));
+      RC_RETURN_IF_ERROR(ins->BindText(1, session_id));
+      RC_RETURN_IF_ERROR(ins->BindInt(2, unix_ms));
+      RC_RETURN_IF_ERROR(ins->Run());
+    }
+    return tx.Commit();
+  }
+
   Result<std::vector<std::string>> LoadRecordedSessions() override {
     std::lock_guard<std::mutex> lock(db_->operation_mutex());
     RC_ASSIGN_OR_RETURN(auto stmt, db_->Prepare(

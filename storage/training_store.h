@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/common/status.h"
@@ -45,6 +46,12 @@ class TrainingStore {
   // The recorded sessions, oldest first (empty blobs are skipped).
   virtual Result<std::vector<std::string>> LoadRecordedSessions() = 0;
   virtual Result<std::vector<v1::TrainingSessionInfo>> ListSessions() = 0;
+
+  // Fleet follow mode: recorded sessions not yet forwarded upstream, oldest
+  // first, at most `limit`, as (session id, serialized RecordedSession).
+  virtual Result<std::vector<std::pair<std::string, std::string>>> LoadUnforwarded(int limit) = 0;
+  // Marks a session forwarded (idempotent; NOT_FOUND for an unknown one).
+  virtual Status MarkForwarded(const std::string& session_id, std::int64_t unix_ms) = 0;
   // Parts of one modality, in insertion order.
   virtual Result<std::vector<StoredPart>> LoadParts(Modality modality) = 0;
   virtual Result<std::int64_t> CountParts(Modality modality) = 0;

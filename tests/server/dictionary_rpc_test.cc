@@ -13,12 +13,14 @@
 #include "server/server.h"
 #include "storage/dictionary_store.h"
 #include "storage/sha256.h"
+#include "tests/server/server_testing.h"
 #include "tests/testing/temp_dir.h"
 
 namespace roomcat::server {
 namespace {
 
 using ::grpc::health::v1::HealthCheckResponse;
+using ::roomcat::servertest::DictionaryBytes;
 using ::roomcat::testing::TempDir;
 
 v1::ServerOptions TestOptions(const TempDir& dir) {
@@ -26,28 +28,6 @@ v1::ServerOptions TestOptions(const TempDir& dir) {
   EXPECT_TRUE(o.ok());
   o->set_database_path((dir / "roomcat.db").string());
   return *o;
-}
-
-// A vision-only dictionary in the built-in descriptor's feature space, so the
-// server can activate it (exemplars >= 3 gives every category one).
-std::string DictionaryBytes(int exemplars) {
-  auto extractor = vision::CreateFeatureExtractor({});
-  EXPECT_TRUE(extractor.ok());
-  v1::Dictionary d;
-  for (const char* name : {"living_room", "corridor", "bathroom"}) {
-    d.add_categories()->set_name(name);
-  }
-  for (int i = 0; i < exemplars; ++i) {
-    auto* e = d.add_vision_exemplars();
-    e->set_category(i % 3);
-    for (int k = 0; k < (*extractor)->dimension(); ++k) {
-      e->add_feature(static_cast<float>((i * 7 + k) % 13) / 13.0f);
-    }
-  }
-  d.set_feature_extractor((*extractor)->name());
-  d.set_vision_temperature(0.1);
-  d.set_laser_weight(0.88);
-  return storage::SerializeDictionary(d);
 }
 
 struct Fixture {

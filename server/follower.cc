@@ -1,0 +1,232 @@
+#include "server/follower.h"
+
+#include <algorithm>
+#include <chrono>
+#include <random>
+
+#include "core/common/logging.h"
+#include "roomcat/v1/session.pb.h"
+
+namespace roomcat::server {
+namespace {
+
+// Sessions forwarded per round (each is one UploadSession call).
+constexpr int kForwardBatch = 16;
+
+int64_t NowUnixMs() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+Follower::Follower(const v1::ServerOptions& options, DictionaryRegistry* registry,
+                   storage::TrainingStore* training)
+    : options_(options),
+      origin_("upstream:" + options.upstream_address()),
+      registry_(registry),
+      training_(training) {}
+
+Follower::~Follower() { Shutdown(); }
+
+Status Follower::Start() {
+  const auto& u = options_.upstream();
+  client::ClientOptions c;
+  c.address = options_.upstream_address();
+  c.deadline_s = options_.default_deadline_s();
+  c.token = u.token();
+  c.tls_ca_path = u.tls_ca_path();
+  c.initial_reconnect_backoff_ms = static_cast<int>(u.initial_backoff_s() * 1000);
+  c.max_reconnect_backoff_ms = static_cast<int>(u.max_backoff_s() * 1000);
+  RC_ASSIGN_OR_RETURN(upstream_, client::RoomcatClient::Connect(c));
+  Logger("server")->info("following upstream {} (dictionaries in, labelled sessions out)",
+                         c.address);
+  watch_thread_ = std::thread([this] { WatchLoop(); });
+  forward_thread_ = std::thread([this] { ForwardLoop(); });
+  return Status::Ok();
+}
+
+void Follower::Shutdown() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stopping_ && !watch_thread_.joinable() && !forward_thread_.joinable()) return;
+    stopping_ = true;
+    if (watch_ctx_ != nullptr) watch_ctx_->TryCancel();
+  }
+  wake_.notify_all();
+  if (watch_thread_.joinable()) watch_thread_.join();
+  if (forward_thread_.joinable()) forward_thread_.join();
+}
+
+void Follower::SessionStored() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    forward_requested_ = true;
+  }
+  wake_.notify_all();
+}
+
+FollowerStats Follower::Stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
+}
+
+bool Follower::SleepFor(double seconds) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  wake_.wait_for(lock, std::chrono::duration<double>(seconds), [this] { return stopping_; });
+  return !stopping_;
+}
+
+double Follower::NextBackoff(double* backoff) const {
+  // Full jitter keeps a fleet of replicas from reconnecting in lockstep
+  // after the upstream restarts.
+  thread_local std::mt19937_64 rng{std::random_device{}()};
+  const double wait = std::uniform_real_distribution<double>(0.5, 1.0)(rng) * *backoff;
+  *backoff = std::min(*backoff * 2, options_.upstream().max_backoff_s());
+  return wait;
+}
+
+void Follower::WatchLoop() {
+  auto log = Logger("server");
+  double backoff = options_.upstream().initial_backoff_s();
+  for (;;) {
+    bool connected = false;
+    const Status s = FollowOnce(&connected);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stopping_) return;
+      stats_.last_error = s.ToString();
+    }
+    // A connection that worked means the upstream was healthy: start the
+    // backoff over; repeated failures to connect grow it.
+    if (connected) backoff = options_.upstream().initial_backoff_s();
+    const double wait = NextBackoff(&backoff);
+    log->warn("upstream {} watch ended ({}); reconnecting in {:.1f} s",
+              options_.upstream_address(), s.ToString(), wait);
+    if (!SleepFor(wait)) return;
+  }
+}
+
+Status Follower::FollowOnce(bool* connected) {
+  // Catch up on everything the upstream has (versions created while we were
+  // away), then follow its events. The watch's CURRENT event names the
+  // upstream's active version.
+  RC_ASSIGN_OR_RETURN(v1::ListDictionariesResponse list, upstream_->ListDictionaries());
+  *connected = true;
+  for (const v1::DictionaryInfo& info : list.dictionaries()) {
+    RC_RETURN_IF_ERROR(Sync(info, /*activate=*/false));
+  }
+  grpc::ClientContext ctx;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stopping_) return Status::Ok();
+    watch_ctx_ = &ctx;
+    ++stats_.connections;
+  }
+  Status failure;
+  Status stream = upstream_->WatchDictionaries(
+      /*send_current=*/true,
+      [&](const v1::DictionaryEvent& e) {
+        const bool activate = e.kind() == v1::DictionaryEvent::ACTIVATED ||
+                              e.kind() == v1::DictionaryEvent::CURRENT;
+        failure = Sync(e.info(), activate);
+        return failure.ok();  // a failed import reconnects and catches up
+      },
+      &ctx);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    watch_ctx_ = nullptr;
+    if (stopping_) return Status::Ok();
+  }
+  if (!failure.ok()) return failure;
+  if (stream.ok()) return UnavailableError("the upstream ended the watch (shutting down?)");
+  return stream;
+}
+
+Status Follower::Sync(const v1::DictionaryInfo& info, bool activate) {
+  if (info.version().empty()) return Status::Ok();
+  // Versions are content-addressed across servers: the local version number
+  // may differ, the sha256 does not.
+  RC_ASSIGN_OR_RETURN(std::vector<v1::DictionaryInfo> local, registry_->store()->List());
+  std::string version;
+  for (const auto& l : local) {
+    if (l.content_sha256() == info.content_sha256()) version = l.version();
+  }
+  if (version.empty()) {
+    RC_ASSIGN_OR_RETURN(auto exported, upstream_->ExportDictionary(info.version()));
+    storage::PutDictionaryOptions put;
+    put.origin = origin_ + " " + info.version();
+    RC_ASSIGN_OR_RETURN(v1::DictionaryInfo stored,
+                        registry_->PutSerialized(exported.second, info.content_sha256(), put));
+    version = stored.version();
+    Logger("server")->info("imported upstream {} as {} ({})", info.version(), version,
+                           info.content_sha256().substr(0, 12));
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.imported;
+  }
+  if (activate && registry_->ActiveVersion() != version) {
+    RC_RETURN_IF_ERROR(registry_->Activate(version).status());
+    Logger("server")->info("activated {} (upstream {} activated it)", version, info.version());
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.activated;
+  }
+  return Status::Ok();
+}
+
+void Follower::ForwardLoop() {
+  auto log = Logger("server");
+  const double interval = options_.upstream().forward_interval_s();
+  double backoff = options_.upstream().initial_backoff_s();
+  for (;;) {
+    auto forwarded = ForwardPending();
+    double wait = interval;
+    if (!forwarded.ok()) {
+      wait = NextBackoff(&backoff);
+      log->warn("forwarding sessions to {} failed ({}); retrying in {:.1f} s",
+                options_.upstream_address(), forwarded.status().ToString(), wait);
+      std::lock_guard<std::mutex> lock(mutex_);
+      stats_.last_error = forwarded.status().ToString();
+    } else {
+      backoff = options_.upstream().initial_backoff_s();
+      if (*forwarded == kForwardBatch) wait = 0;  // more may be waiting
+    }
+    std::unique_lock<std::mutex> lock(mutex_);
+    wake_.wait_for(lock, std::chrono::duration<double>(wait),
+                   [this] { return stopping_ || forward_requested_; });
+    if (stopping_) return;
+    forward_requested_ = false;
+  }
+}
+
+Result<int> Follower::ForwardPending() {
+  RC_ASSIGN_OR_RETURN(auto pending, training_->LoadUnforwarded(kForwardBatch));
+  int done = 0;
+  for (const auto& [session_id, bytes] : pending) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stopping_) break;
+    }
+    v1::RecordedSession recorded;
+    if (!recorded.ParseFromString(bytes)) {
+      return DataLossError("stored training session '" + session_id + "' is corrupt");
+    }
+    auto r = upstream_->UploadSession(recorded);
+    // Already there (a restart between upload and mark): that is forwarded.
+    if (!r.ok() && r.status().code() == StatusCode::kInvalidArgument) {
+      // The upstream will never take it (e.g. a category it does not know):
+      // retrying would block every session behind it.
+      Logger("server")->error("upstream refused training session {} for good: {}", session_id,
+                              r.status().ToString());
+    } else if (!r.ok() && r.status().code() != StatusCode::kAlreadyExists) {
+      return r.status().WithContext("session " + session_id);
+    }
+    RC_RETURN_IF_ERROR(training_->MarkForwarded(session_id, NowUnixMs()));
+    ++done;
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++stats_.forwarded;
+  }
+  return done;
+}
+
+}  // namespace roomcat::server
