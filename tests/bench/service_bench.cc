@@ -1,0 +1,178 @@
+// The service end to end, in process (no network stack in the figures):
+// one robot session of a 225-scan tour + 20 images through the Session RPC,
+// sessions per minute at 1/2/4 concurrent robots, and server memory per open
+// session. The dictionary is trained once on a small procedural dataset
+// (2 rooms per category), so figures are for a small dictionary; matching
+// cost grows with its size (see the matching section).
+//
+//   build/tests/bench/roomcat_service_bench --benchmark_min_time=1
+
+#include <unistd.h>
+
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include <benchmark/benchmark.h>
+
+#include "client/roomcat_client.h"
+#include "core/categorize/trainer.h"
+#include "core/sensor/sensor_proto.h"
+#include "core/sim/dataset.h"
+#include "core/sim/dataset_builder.h"
+#include "server/config.h"
+#include "server/server.h"
+#include "storage/dictionary_store.h"
+#include "tests/testing/temp_dir.h"
+
+namespace roomcat::server {
+namespace {
+
+constexpr int kTourScans = 225;
+constexpr int kImagesPerRoom = 20;
+
+double RssMiB() {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return 0;
+}
+
+// Built once: the dataset, a trained dictionary and a server with it active.
+struct World {
+  testing::TempDir dir;
+  std::vector<v1::RecordedSession> rooms;
+  std::unique_ptr<RoomcatServer> server;
+  double train_s = 0;
+
+  World() {
+    sim::DatasetBuildOptions build;
+    build.preset = "procedural";
+    build.seed = 3;
+    build.out = dir / "dataset";
+    build.images = "generated";
+    build.rooms_per_category = 2;
+    build.min_images = kImagesPerRoom;
+    build.max_images = kImagesPerRoom;
+    build.simulation.tour.scans_per_tour = kTourScans;
+    if (auto m = sim::BuildDataset(build); !m.ok()) Die(m.status());
+    auto dataset = sim::LoadDataset(build.out);
+    if (!dataset.ok()) Die(dataset.status());
+    std::vector<sim::DatasetRoom> loaded;
+    for (const auto& d : dataset->room_dirs) {
+      auto room = sim::LoadRoom(d);
+      if (!room.ok()) Die(room.status());
+      loaded.push_back(std::move(*room));
+    }
+    auto options = ParseServerOptions("listen_address: \"127.0.0.1:0\"\n");
+    if (!options.ok()) Die(options.status());
+    options->set_database_path((dir / "roomcat.db").string());
+    categorize::TrainerOptions trainer;
+    trainer.runtime = RuntimeOptionsFrom(*options);
+    std::vector<categorize::TrainingRoom> training;
+    for (const auto& r : loaded) {
+      training.push_back({&r.session, *CategorySet::Default().Find(r.metadata.category())});
+    }
+    ThreadPool pool(ThreadPoolOptions{});
+    const auto t0 = std::chrono::steady_clock::now();
+    auto model = categorize::TrainModel(training, CategorySet::Default(), trainer, &pool);
+    if (!model.ok()) Die(model.status());
+    train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (const auto& r : loaded) {
+      v1::RecordedSession s = sensor::ToProto(r.session);
+      s.mutable_start()->clear_category();
+      rooms.push_back(std::move(s));
+    }
+    auto started = RoomcatServer::Start(*options);
+    if (!started.ok()) Die(started.status());
+    server = std::move(*started);
+    client::RoomcatClient c(server->InProcessChannel(), {.deadline_s = 300});
+    auto info = c.ImportDictionary(storage::SerializeDictionary(categorize::ModelToProto(*model)), {});
+    if (!info.ok()) Die(info.status());
+    if (auto a = c.ActivateDictionary(info->version()); !a.ok()) Die(a.status());
+  }
+
+  [[noreturn]] static void Die(const Status& s) {
+    fprintf(stderr, "service bench setup failed: %s\n", s.ToString().c_str());
+    std::exit(1);
+  }
+};
+
+World& TheWorld() {
+  static World* const world = new World();
+  return *world;
+}
+
+// One session per iteration and thread; robots take rooms round robin.
+void BM_Session(benchmark::State& state) {
+  World& world = TheWorld();
+  client::RoomcatClient c(world.server->InProcessChannel(), {.deadline_s = 600});
+  std::size_t next = static_cast<std::size_t>(state.thread_index());
+  int64_t sessions = 0, lmvgs = 0, images = 0;
+  for (auto _ : state) {
+    v1::RecordedSession room = world.rooms[next % world.rooms.size()];
+    room.mutable_start()->set_robot_id("bench-" + std::to_string(state.thread_index()));
+    room.mutable_start()->set_session_id("s-" + std::to_string(state.thread_index()) + "-" +
+                                         std::to_string(sessions));
+    next += static_cast<std::size_t>(state.threads());
+    int updates = 0;
+    auto answer = c.StreamSession(room, [&](const v1::SessionUpdate&) { ++updates; });
+    if (!answer.ok()) {
+      state.SkipWithError(answer.status().ToString().c_str());
+      return;
+    }
+    ++sessions;
+    images += room.images_size();
+    lmvgs += updates;
+  }
+  state.counters["sessions_per_min"] =
+      benchmark::Counter(static_cast<double>(sessions) * 60, benchmark::Counter::kIsRate);
+  state.counters["scans"] = kTourScans;
+  state.counters["images"] = kImagesPerRoom;
+  if (state.thread_index() == 0) state.counters["train_s"] = world.train_s;
+}
+BENCHMARK(BM_Session)->Unit(benchmark::kMillisecond)->UseRealTime()->Threads(1)->Threads(2)->Threads(4);
+
+// Server memory per open session: N sessions that have sent their start and
+// a whole 225-scan tour but not `end`, RSS before and while open (images
+// add their encoded bytes until processed, bounded by max_image_bytes). In process, so RSS includes the client side's copies of the
+// messages in flight (small: gRPC frees them once sent).
+void BM_MemoryPerOpenSession(benchmark::State& state) {
+  World& world = TheWorld();
+  const int n = static_cast<int>(state.range(0));
+  auto stub = v1::RoomCategorizer::NewStub(world.server->InProcessChannel());
+  for (auto _ : state) {
+    const double before = RssMiB();
+    std::vector<std::unique_ptr<grpc::ClientContext>> contexts;
+    std::vector<std::unique_ptr<grpc::ClientReaderWriter<v1::SessionRequest, v1::SessionUpdate>>>
+        streams;
+    for (int i = 0; i < n; ++i) {
+      const v1::RecordedSession& room = world.rooms[i % world.rooms.size()];
+      contexts.push_back(std::make_unique<grpc::ClientContext>());
+      streams.push_back(stub->Session(contexts.back().get()));
+      v1::SessionRequest r;
+      *r.mutable_start() = room.start();
+      r.mutable_start()->set_session_id("mem-" + std::to_string(i));
+      streams.back()->Write(r);
+      for (const auto& scan : room.scans()) {
+        *r.mutable_scan() = scan;
+        streams.back()->Write(r);
+      }
+    }
+    // Let the server take in what was sent (its reads run on gRPC threads).
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    const double during = RssMiB();
+    for (auto& ctx : contexts) ctx->TryCancel();
+    for (auto& s : streams) s->Finish().ok();
+    state.counters["rss_before_MiB"] = before;
+    state.counters["rss_open_MiB"] = during;
+    state.counters["MiB_per_session"] = (during - before) / n;
+  }
+}
+BENCHMARK(BM_MemoryPerOpenSession)->Arg(16)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace roomcat::server
+
+BENCHMARK_MAIN();
