@@ -128,8 +128,8 @@ void BM_Session(benchmark::State& state) {
   }
   state.counters["sessions_per_min"] =
       benchmark::Counter(static_cast<double>(sessions) * 60, benchmark::Counter::kIsRate);
-  state.counters["scans"] = kTourScans;
-  state.counters["images"] = kImagesPerRoom;
+  state.counters["scans"] = benchmark::Counter(kTourScans, benchmark::Counter::kAvgThreads);
+  state.counters["images"] = benchmark::Counter(kImagesPerRoom, benchmark::Counter::kAvgThreads);
   if (state.thread_index() == 0) state.counters["train_s"] = world.train_s;
 }
 BENCHMARK(BM_Session)->Unit(benchmark::kMillisecond)->UseRealTime()->Threads(1)->Threads(2)->Threads(4);
