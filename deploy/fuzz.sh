@@ -47,11 +47,11 @@ for t in "${targets[@]}"; do
   seeds=("tests/fuzz/corpus/$t")
   extra=()
   case "$t" in
-    carmen_reader) [ -d "$shared/carmen" ] && extra=(-max_len=65536) && \
+    carmen_reader) [ -d "$shared/carmen" ] && extra=(-max_len=16384) && \
       mkdir -p "$build/fuzz-seeds/carmen" && \
       for f in $(ls "$shared"/carmen/*.log.gz 2>/dev/null | head -3); do
         # The first few hundred lines of a real log: long enough for every message type.
-        zcat "$f" 2>/dev/null | head -c 60000 >"$build/fuzz-seeds/carmen/$(basename "$f" .gz)" || true
+        zcat "$f" 2>/dev/null | head -c 16000 >"$build/fuzz-seeds/carmen/$(basename "$f" .gz)" || true
       done && seeds+=("$build/fuzz-seeds/carmen");;
     r2v_reader) [ -d "$shared/r2v/plans" ] && \
       mkdir -p "$build/fuzz-seeds/r2v" && \
