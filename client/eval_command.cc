@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <charconv>
-#include <cmath>
-#include <cstdlib>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -38,20 +38,27 @@ using Clock = std::chrono::steady_clock;
 
 constexpr char kUsage[] =
     "usage: roomcat eval --dataset DIR --experiment NAME --out REPORT_DIR\n"
-    "                    [--folds room|flat] [--seed S] [--threads N] [--cache-dir DIR]\n"
-    "                    [--tour-lengths 100,150,...] [--methods greedy,ap,mcabe]\n"
-    "                    [--vision-model builtin|yolo] [--max-images-per-room N]\n"
+    "                    [--folds room|flat] [--seed S] [--threads N] "
+    "[--cache-dir DIR]\n"
+    "                    [--tour-lengths 100,150,...] [--methods "
+    "greedy,ap,mcabe]\n"
+    "                    [--vision-model builtin|yolo] [--max-images-per-room "
+    "N]\n"
     "                    [--inner-folds N] [--no-vision]\n"
     "  Experiments (paper §7, SPEC §11):\n"
     "    tour-length  laser MCABE for each short-tour length (Table 2)\n"
-    "    dictionary   greedy / AP / MCABE laser dictionaries (Table 3) and the\n"
+    "    dictionary   greedy / AP / MCABE laser dictionaries (Table 3) and "
+    "the\n"
     "                 greedy vision dictionary (Table 5, greedy row)\n"
-    "    fusion       laser, vision, fused (Tables 6, 7), the w sweep (Fig. 14),\n"
-    "                 w by inner cross-validation, confidence box plots (Fig. 15)\n"
+    "    fusion       laser, vision, fused (Tables 6, 7), the w sweep (Fig. "
+    "14),\n"
+    "                 w by inner cross-validation, confidence box plots (Fig. "
+    "15)\n"
     "    baselines    Mozos-style AdaBoost and HoC + linear SVM (Table 4)\n"
     "  Pairwise ψ, LMVGs and vision parts are cached in --cache-dir (default\n"
     "  REPORT_DIR/cache) and reused by every fold and every later run.\n"
-    "  --inner-folds N: inner folds per outer fold for the honest w (0 = all).\n";
+    "  --inner-folds N: inner folds per outer fold for the honest w (0 = "
+    "all).\n";
 
 struct Args {
   fs::path dataset, out, cache;
@@ -60,9 +67,9 @@ struct Args {
   uint64_t seed = 1;
   int threads = 2;
   std::vector<int> tour_lengths = {100, 150, 200, 225, 250};
-  std::vector<DictionaryMethod> methods = {DictionaryMethod::kGreedy,
-                                           DictionaryMethod::kAffinityPropagation,
-                                           DictionaryMethod::kMcabe};
+  std::vector<DictionaryMethod> methods = {
+      DictionaryMethod::kGreedy, DictionaryMethod::kAffinityPropagation,
+      DictionaryMethod::kMcabe};
   std::string vision_model = "yolo";
   int max_images = 5;
   int inner_folds = 20;
@@ -125,7 +132,8 @@ Result<Rooms> LoadRooms(const Args& args, const CategorySet& categories) {
 eval::StageProgress BarFor(ProgressBar* bar) {
   return [bar](std::string_view stage, int64_t done, int64_t total) {
     bar->Update(total > 0 ? static_cast<double>(done) / total : 1.0,
-                std::string(stage) + " " + std::to_string(done) + "/" + std::to_string(total));
+                std::string(stage) + " " + std::to_string(done) + "/" +
+                    std::to_string(total));
   };
 }
 
@@ -142,16 +150,20 @@ struct LaserSet {
 std::string MatchingDescription(const matching::MatchingOptions& m) {
   std::ostringstream s;
   s.precision(17);
-  s << "fast-v1 eta=" << m.sigma_eta << " d=" << m.sigma_d << " a=" << m.sigma_alpha
-    << " merge=" << m.merge_radius << " pit=" << m.power_max_iterations
-    << " ptol=" << m.power_tolerance << " iit=" << m.ipfp_max_iterations
-    << " itol=" << m.ipfp_tolerance << " prune=" << static_cast<int>(m.pruning.mode)
-    << " k=" << m.pruning.candidates_per_node << " exact=" << m.pruning.max_exact_table_entries;
+  s << "fast-v1 eta=" << m.sigma_eta << " d=" << m.sigma_d
+    << " a=" << m.sigma_alpha << " merge=" << m.merge_radius
+    << " pit=" << m.power_max_iterations << " ptol=" << m.power_tolerance
+    << " iit=" << m.ipfp_max_iterations << " itol=" << m.ipfp_tolerance
+    << " prune=" << static_cast<int>(m.pruning.mode)
+    << " k=" << m.pruning.candidates_per_node
+    << " exact=" << m.pruning.max_exact_table_entries;
   return s.str();
 }
 
-Result<LaserSet> BuildLaserSet(const Args& args, const Rooms& rooms, int tour_length,
-                               const categorize::TrainerOptions& trainer, ThreadPool* pool) {
+Result<LaserSet> BuildLaserSet(const Args& args, const Rooms& rooms,
+                               int tour_length,
+                               const categorize::TrainerOptions& trainer,
+                               ThreadPool* pool) {
   const auto start = Clock::now();
   LaserSet set;
   eval::LaserFeatureOptions lo;
@@ -160,12 +172,14 @@ Result<LaserSet> BuildLaserSet(const Args& args, const Rooms& rooms, int tour_le
   lo.vocabulary = trainer.vocabulary;
   lo.vocabulary_scan_stride = trainer.vocabulary_scan_stride;
   {
-    ProgressBar bar("LMVGs, tours of " + std::to_string(tour_length) + " scans");
-    RC_ASSIGN_OR_RETURN(set.features,
-                        eval::LoadOrBuildLaserFeatures(
-                            rooms.dirs, lo,
-                            args.cache / ("lmvgs-" + std::to_string(tour_length) + ".bin"), pool,
-                            BarFor(&bar)));
+    ProgressBar bar("LMVGs, tours of " + std::to_string(tour_length) +
+                    " scans");
+    RC_ASSIGN_OR_RETURN(
+        set.features,
+        eval::LoadOrBuildLaserFeatures(
+            rooms.dirs, lo,
+            args.cache / ("lmvgs-" + std::to_string(tour_length) + ".bin"),
+            pool, BarFor(&bar)));
     for (size_t r = 0; r < set.features.rooms.size(); ++r) {
       for (const auto& g : set.features.rooms[r]) {
         set.graphs.push_back(g);
@@ -174,30 +188,35 @@ Result<LaserSet> BuildLaserSet(const Args& args, const Rooms& rooms, int tour_le
     }
     bar.Done(std::to_string(set.graphs.size()) + " LMVGs");
   }
-  RC_ASSIGN_OR_RETURN(auto matcher, matching::MakeFastMatcher(trainer.runtime.matching));
+  RC_ASSIGN_OR_RETURN(auto matcher,
+                      matching::MakeFastMatcher(trainer.runtime.matching));
   std::vector<uint64_t> hashes;
   for (const auto& g : set.graphs) hashes.push_back(lmvg::ContentHash(g));
-  const uint64_t fp = eval::Fingerprint(MatchingDescription(trainer.runtime.matching));
+  const uint64_t fp =
+      eval::Fingerprint(MatchingDescription(trainer.runtime.matching));
   ProgressBar bar("pairwise ψ");
   RC_ASSIGN_OR_RETURN(
       std::vector<double> m,
       eval::PsiMatrix(
           hashes,
           [&](int i, int j) -> Result<double> {
-            RC_ASSIGN_OR_RETURN(matching::MatchResult r, matcher->Match(set.graphs[i], set.graphs[j]));
+            RC_ASSIGN_OR_RETURN(matching::MatchResult r,
+                                matcher->Match(set.graphs[i], set.graphs[j]));
             return r.psi;
           },
           args.cache / eval::PsiCacheFileName(fp), fp, {}, pool,
           [&](int64_t done, int64_t total) {
-            bar.Update(static_cast<double>(done) / total,
-                       std::to_string(done) + "/" + std::to_string(total) + " pairs");
+            bar.Update(
+                static_cast<double>(done) / total,
+                std::to_string(done) + "/" + std::to_string(total) + " pairs");
           },
           &set.psi_report));
   bar.Done(std::to_string(set.psi_report.pairs) + " pairs (" +
            std::to_string(set.psi_report.from_file) + " from the cache, " +
            std::to_string(set.psi_report.computed) + " computed)");
-  RC_ASSIGN_OR_RETURN(set.psi, learning::DenseAffinityProvider::Create(
-                                   static_cast<int>(set.graphs.size()), std::move(m)));
+  RC_ASSIGN_OR_RETURN(set.psi,
+                      learning::DenseAffinityProvider::Create(
+                          static_cast<int>(set.graphs.size()), std::move(m)));
   set.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return set;
 }
@@ -211,38 +230,44 @@ eval::LaserData LaserDataOf(const Rooms& rooms, LaserSet& set, int k) {
   return d;
 }
 
-Result<eval::VisionData> BuildVisionData(const Args& args, const Rooms& rooms, int k,
-                                         std::string* extractor, ThreadPool* pool) {
+Result<eval::VisionData> BuildVisionData(const Args& args, const Rooms& rooms,
+                                         int k, std::string* extractor,
+                                         ThreadPool* pool) {
   eval::VisionFeatureOptions vo;
   vo.max_images_per_room = args.max_images;
   if (args.vision_model == "yolo") {
     const char* shared = std::getenv("ROOMCAT_SHARED_DATA");
-    const fs::path dir = fs::path(shared && *shared ? shared : "/work/shared/data") / "models" /
-                         "yolo-fastest-1.1";
+    const fs::path dir =
+        fs::path(shared && *shared ? shared : "/work/shared/data") / "models" /
+        "yolo-fastest-1.1";
     if (!fs::exists(dir / "yolo-fastest-1.1.weights")) {
-      return NotFoundError("--vision-model yolo needs " + dir.string() +
-                           " (use --vision-model builtin on a machine without it)");
+      return NotFoundError(
+          "--vision-model yolo needs " + dir.string() +
+          " (use --vision-model builtin on a machine without it)");
     }
     auto& o = vo.features.dnn;
     o.model_path = (dir / "yolo-fastest-1.1.weights").string();
     o.config_path = (dir / "yolo-fastest-1.1.cfg").string();
-    o.output_layer = "leaky_105";  // see tests/eval/RESULTS.md, Vision (issue 7)
+    o.output_layer =
+        "leaky_105";  // see tests/eval/RESULTS.md, Vision (issue 7)
     o.input_width = o.input_height = 224;
     o.scale = 1.0 / 255.0;
     o.swap_rb = true;
     o.global_average_pool = true;
     o.l2_normalize = true;
   } else if (args.vision_model != "builtin") {
-    return InvalidArgumentError("--vision-model must be yolo or builtin, got '" +
-                                args.vision_model + "'");
+    return InvalidArgumentError(
+        "--vision-model must be yolo or builtin, got '" + args.vision_model +
+        "'");
   }
   ProgressBar bar("vision parts");
-  RC_ASSIGN_OR_RETURN(eval::VisionFeatures f,
-                      eval::LoadOrBuildVisionFeatures(
-                          rooms.dirs, vo,
-                          args.cache / ("vision-" + args.vision_model + "-" +
-                                        std::to_string(args.max_images) + ".bin"),
-                          pool, BarFor(&bar)));
+  RC_ASSIGN_OR_RETURN(
+      eval::VisionFeatures f,
+      eval::LoadOrBuildVisionFeatures(
+          rooms.dirs, vo,
+          args.cache / ("vision-" + args.vision_model + "-" +
+                        std::to_string(args.max_images) + ".bin"),
+          pool, BarFor(&bar)));
   *extractor = f.extractor;
   eval::VisionData d;
   d.num_categories = k;
@@ -270,55 +295,69 @@ Result<eval::VisionData> BuildVisionData(const Args& args, const Rooms& rooms, i
       ++image;
     }
   }
-  bar.Done(std::to_string(image) + " images, " + std::to_string(parts) + " parts (" + f.extractor +
-           ")");
+  bar.Done(std::to_string(image) + " images, " + std::to_string(parts) +
+           " parts (" + f.extractor + ")");
   return d;
 }
 
-// Writes a confusion matrix (markdown in `md`, SVG file) and returns its measures.
+// Writes a confusion matrix (markdown in `md`, SVG file) and returns its
+// measures.
 Result<eval::Measures> Report(const std::vector<Distribution>& rooms,
                               const std::vector<CategoryId>& labels,
-                              const CategorySet& categories, const fs::path& svg,
-                              const std::string& title, std::ostringstream* md) {
+                              const CategorySet& categories,
+                              const fs::path& svg, const std::string& title,
+                              std::ostringstream* md) {
   RC_ASSIGN_OR_RETURN(eval::ConfusionMatrix m,
                       eval::Confusion(rooms, labels, categories.size()));
   RC_ASSIGN_OR_RETURN(eval::Measures ms, eval::ComputeMeasures(m));
   *md << "**" << title << "** ([svg](" << svg.filename().string() << "))\n\n"
-      << eval::ConfusionMarkdown(m, categories) << "\n" << eval::MeasuresLine(ms) << "\n\n";
-  RC_RETURN_IF_ERROR(eval::WriteTextFile(svg, eval::ConfusionSvg(m, categories, title)));
+      << eval::ConfusionMarkdown(m, categories) << "\n"
+      << eval::MeasuresLine(ms) << "\n\n";
+  RC_RETURN_IF_ERROR(
+      eval::WriteTextFile(svg, eval::ConfusionSvg(m, categories, title)));
   return ms;
 }
 
-Status WritePredictions(const fs::path& path, const Rooms& rooms, const CategorySet& categories,
-                        const std::vector<std::pair<std::string, const std::vector<Distribution>*>>& runs) {
+Status WritePredictions(
+    const fs::path& path, const Rooms& rooms, const CategorySet& categories,
+    const std::vector<std::pair<std::string, const std::vector<Distribution>*>>&
+        runs) {
   std::ostringstream s;
   s << "room\tflat_group\ttruth";
   for (const auto& [name, _] : runs) {
     s << "\t" << name << "_map";
-    for (int c = 0; c < categories.size(); ++c) s << "\t" << name << "_" << categories.abbrev(c);
+    for (int c = 0; c < categories.size(); ++c)
+      s << "\t" << name << "_" << categories.abbrev(c);
   }
   s << "\n";
   for (size_t r = 0; r < rooms.ids.size(); ++r) {
-    s << rooms.ids[r] << "\t" << rooms.groups[r] << "\t" << categories.abbrev(rooms.labels[r]);
+    s << rooms.ids[r] << "\t" << rooms.groups[r] << "\t"
+      << categories.abbrev(rooms.labels[r]);
     for (const auto& [name, d] : runs) {
       const Distribution& x = (*d)[r];
       s << "\t" << (x.available ? categories.abbrev(x.Map()) : "-");
-      for (int c = 0; c < categories.size(); ++c) s << "\t" << (x.available ? F2(x.p[c]) : "-");
+      for (int c = 0; c < categories.size(); ++c)
+        s << "\t" << (x.available ? F2(x.p[c]) : "-");
     }
     s << "\n";
   }
   return eval::WriteTextFile(path, s.str());
 }
 
-std::string Header(const Args& args, const Rooms& rooms, const std::string& title) {
+std::string Header(const Args& args, const Rooms& rooms,
+                   const std::string& title) {
   std::ostringstream s;
   s << "# " << title << "\n\n"
-    << "Dataset `" << args.dataset.string() << "` (preset " << rooms.dataset.manifest.preset()
-    << ", seed " << rooms.dataset.manifest.seed() << ", " << rooms.ids.size() << " rooms); "
-    << "leave-one-" << eval::FoldSchemeName(args.folds) << "-out, " << rooms.folds.size()
-    << " folds; seed " << args.seed << "; " << args.threads << " threads.\n\n"
-    << "The laser part vocabulary is learned once from every room's scans (label-free, "
-       "every 5th scan), so that all folds share one set of LMVGs and one ψ matrix.\n\n";
+    << "Dataset `" << args.dataset.string() << "` (preset "
+    << rooms.dataset.manifest.preset() << ", seed "
+    << rooms.dataset.manifest.seed() << ", " << rooms.ids.size() << " rooms); "
+    << "leave-one-" << eval::FoldSchemeName(args.folds) << "-out, "
+    << rooms.folds.size() << " folds; seed " << args.seed << "; "
+    << args.threads << " threads.\n\n"
+    << "The laser part vocabulary is learned once from every room's scans "
+       "(label-free, "
+       "every 5th scan), so that all folds share one set of LMVGs and one ψ "
+       "matrix.\n\n";
   return s.str();
 }
 
@@ -328,33 +367,41 @@ std::string Elapsed(Clock::time_point start) {
 
 // ---- experiments ---------------------------------------------------------
 
-int RunDictionary(const Args& args, const Rooms& rooms, const CategorySet& categories,
+int RunDictionary(const Args& args, const Rooms& rooms,
+                  const CategorySet& categories,
                   const categorize::TrainerOptions& trainer, ThreadPool* pool) {
   const auto start = Clock::now();
-  auto set = BuildLaserSet(args, rooms, trainer.runtime.pipeline.local_map.scans_per_map, trainer,
-                           pool);
+  auto set = BuildLaserSet(args, rooms,
+                           trainer.runtime.pipeline.local_map.scans_per_map,
+                           trainer, pool);
   if (!set.ok()) return Fail(set.status());
   const eval::LaserData data = LaserDataOf(rooms, *set, categories.size());
   std::ostringstream md;
-  md << Header(args, rooms, "Dictionary selection: greedy / AP / MCABE (paper Tables 3, 5)")
+  md << Header(args, rooms,
+               "Dictionary selection: greedy / AP / MCABE (paper Tables 3, 5)")
      << set->graphs.size() << " LMVGs (tours of "
      << trainer.runtime.pipeline.local_map.scans_per_map << " scans), "
-     << set->psi_report.pairs << " ψ pairs (" << set->psi_report.computed << " computed now), "
+     << set->psi_report.pairs << " ψ pairs (" << set->psi_report.computed
+     << " computed now), "
      << "LMVGs + ψ " << F2(set->seconds) << " s.\n\n## Laser\n\n";
   std::vector<eval::MeasuresRow> rows;
   std::vector<std::vector<Distribution>> runs;
   std::vector<std::string> names;
   for (DictionaryMethod method : args.methods) {
     const auto t = Clock::now();
-    ProgressBar bar(std::string("laser ") + categorize::DictionaryMethodName(method) + " folds");
-    auto run = eval::LaserCrossValidate(data, rooms.folds, method, trainer, pool, [&](int d, int n) {
-      bar.Update(static_cast<double>(d) / n, std::to_string(d) + "/" + std::to_string(n));
-    });
+    ProgressBar bar(std::string("laser ") +
+                    categorize::DictionaryMethodName(method) + " folds");
+    auto run = eval::LaserCrossValidate(
+        data, rooms.folds, method, trainer, pool, [&](int d, int n) {
+          bar.Update(static_cast<double>(d) / n,
+                     std::to_string(d) + "/" + std::to_string(n));
+        });
     if (!run.ok()) return Fail(run.status());
     bar.Done();
     const std::string name = categorize::DictionaryMethodName(method);
-    auto ms = Report(run->rooms, rooms.labels, categories, args.out / ("laser_" + name + ".svg"),
-                     "Laser, " + name, &md);
+    auto ms =
+        Report(run->rooms, rooms.labels, categories,
+               args.out / ("laser_" + name + ".svg"), "Laser, " + name, &md);
     if (!ms.ok()) return Fail(ms.status());
     rows.push_back({"laser " + name, *ms,
                     F2(static_cast<double>(run->exemplars_total) / run->folds) +
@@ -364,35 +411,45 @@ int RunDictionary(const Args& args, const Rooms& rooms, const CategorySet& categ
   }
   if (args.vision) {
     std::string extractor;
-    auto vdata = BuildVisionData(args, rooms, categories.size(), &extractor, pool);
+    auto vdata =
+        BuildVisionData(args, rooms, categories.size(), &extractor, pool);
     if (!vdata.ok()) return Fail(vdata.status());
     const auto t = Clock::now();
     auto nn = eval::VisionNeighbours::Compute(*vdata, rooms.groups, pool);
     if (!nn.ok()) return Fail(nn.status());
-    auto run = eval::VisionCrossValidate(*vdata, *nn, rooms.groups, rooms.folds, pool);
+    auto run =
+        eval::VisionCrossValidate(*vdata, *nn, rooms.groups, rooms.folds, pool);
     if (!run.ok()) return Fail(run.status());
-    md << "## Vision (" << extractor << ", first " << args.max_images << " images per room)\n\n";
-    auto ms = Report(run->rooms, rooms.labels, categories, args.out / "vision_greedy.svg",
+    md << "## Vision (" << extractor << ", first " << args.max_images
+       << " images per room)\n\n";
+    auto ms = Report(run->rooms, rooms.labels, categories,
+                     args.out / "vision_greedy.svg",
                      "Vision, greedy (" + extractor + ")", &md);
     if (!ms.ok()) return Fail(ms.status());
-    rows.push_back({"vision greedy", *ms, std::to_string(vdata->parts.rows()) + " parts; " + Elapsed(t)});
-    md << "Vision AP and MCABE are not run under cross-validation here (one mini-batch MCABE "
+    rows.push_back(
+        {"vision greedy", *ms,
+         std::to_string(vdata->parts.rows()) + " parts; " + Elapsed(t)});
+    md << "Vision AP and MCABE are not run under cross-validation here (one "
+          "mini-batch MCABE "
           "over all training parts per fold is too slow for this machine).\n\n";
     runs.push_back(std::move(run->rooms));
     names.push_back("vision_greedy");
   }
-  md << "## Summary\n\n" << eval::MeasuresTable("configuration", rows) << "\nTotal "
+  md << "## Summary\n\n"
+     << eval::MeasuresTable("configuration", rows) << "\nTotal "
      << Elapsed(start) << ".\n";
   std::vector<std::pair<std::string, const std::vector<Distribution>*>> pr;
   for (size_t i = 0; i < runs.size(); ++i) pr.emplace_back(names[i], &runs[i]);
-  Status s = WritePredictions(args.out / "predictions.tsv", rooms, categories, pr);
+  Status s =
+      WritePredictions(args.out / "predictions.tsv", rooms, categories, pr);
   if (s.ok()) s = eval::WriteTextFile(args.out / "report.md", md.str());
   if (!s.ok()) return Fail(s);
   std::cout << md.str();
   return 0;
 }
 
-int RunTourLength(const Args& args, const Rooms& rooms, const CategorySet& categories,
+int RunTourLength(const Args& args, const Rooms& rooms,
+                  const CategorySet& categories,
                   const categorize::TrainerOptions& trainer, ThreadPool* pool) {
   const auto start = Clock::now();
   std::ostringstream md;
@@ -404,34 +461,36 @@ int RunTourLength(const Args& args, const Rooms& rooms, const CategorySet& categ
     if (!set.ok()) return Fail(set.status());
     const eval::LaserData data = LaserDataOf(rooms, *set, categories.size());
     ProgressBar bar("MCABE folds, tours of " + std::to_string(n));
-    auto run = eval::LaserCrossValidate(data, rooms.folds, DictionaryMethod::kMcabe, trainer, pool,
-                                        [&](int d, int t) {
-                                          bar.Update(static_cast<double>(d) / t);
-                                        });
+    auto run = eval::LaserCrossValidate(
+        data, rooms.folds, DictionaryMethod::kMcabe, trainer, pool,
+        [&](int d, int t) { bar.Update(static_cast<double>(d) / t); });
     if (!run.ok()) return Fail(run.status());
     bar.Done();
     auto ms = Report(run->rooms, rooms.labels, categories,
                      args.out / ("tour_" + std::to_string(n) + ".svg"),
-                     "Laser MCABE, tours of " + std::to_string(n) + " scans", &matrices);
+                     "Laser MCABE, tours of " + std::to_string(n) + " scans",
+                     &matrices);
     if (!ms.ok()) return Fail(ms.status());
     rows.push_back({std::to_string(n), *ms,
-                    std::to_string(set->graphs.size()) + " LMVGs; " + F2(set->seconds) +
-                        " s LMVGs + ψ"});
+                    std::to_string(set->graphs.size()) + " LMVGs; " +
+                        F2(set->seconds) + " s LMVGs + ψ"});
   }
-  md << eval::MeasuresTable("short tour length", rows) << "\n" << matrices.str() << "Total "
-     << Elapsed(start) << ".\n";
+  md << eval::MeasuresTable("short tour length", rows) << "\n"
+     << matrices.str() << "Total " << Elapsed(start) << ".\n";
   const Status s = eval::WriteTextFile(args.out / "report.md", md.str());
   if (!s.ok()) return Fail(s);
   std::cout << md.str();
   return 0;
 }
 
-int RunFusion(const Args& args, const Rooms& rooms, const CategorySet& categories,
+int RunFusion(const Args& args, const Rooms& rooms,
+              const CategorySet& categories,
               const categorize::TrainerOptions& trainer, ThreadPool* pool) {
   const auto start = Clock::now();
   const int k = categories.size();
-  auto set = BuildLaserSet(args, rooms, trainer.runtime.pipeline.local_map.scans_per_map, trainer,
-                           pool);
+  auto set = BuildLaserSet(args, rooms,
+                           trainer.runtime.pipeline.local_map.scans_per_map,
+                           trainer, pool);
   if (!set.ok()) return Fail(set.status());
   const eval::LaserData ldata = LaserDataOf(rooms, *set, k);
   std::string extractor;
@@ -439,15 +498,15 @@ int RunFusion(const Args& args, const Rooms& rooms, const CategorySet& categorie
   if (!vdata.ok()) return Fail(vdata.status());
 
   ProgressBar lbar("laser MCABE folds");
-  auto laser = eval::LaserCrossValidate(ldata, rooms.folds, DictionaryMethod::kMcabe, trainer, pool,
-                                        [&](int d, int n) {
-                                          lbar.Update(static_cast<double>(d) / n);
-                                        });
+  auto laser = eval::LaserCrossValidate(
+      ldata, rooms.folds, DictionaryMethod::kMcabe, trainer, pool,
+      [&](int d, int n) { lbar.Update(static_cast<double>(d) / n); });
   if (!laser.ok()) return Fail(laser.status());
   lbar.Done();
   auto nn = eval::VisionNeighbours::Compute(*vdata, rooms.groups, pool);
   if (!nn.ok()) return Fail(nn.status());
-  auto vision = eval::VisionCrossValidate(*vdata, *nn, rooms.groups, rooms.folds, pool);
+  auto vision =
+      eval::VisionCrossValidate(*vdata, *nn, rooms.groups, rooms.folds, pool);
   if (!vision.ok()) return Fail(vision.status());
 
   std::vector<int> all(rooms.ids.size());
@@ -455,39 +514,46 @@ int RunFusion(const Args& args, const Rooms& rooms, const CategorySet& categorie
   eval::FusionWeightOptions wo;
   wo.seed = args.seed;
   wo.max_inner_folds = args.inner_folds;
-  auto sweep = eval::SweepWeights(laser->rooms, vision->rooms, rooms.labels, all, k, wo.step);
+  auto sweep = eval::SweepWeights(laser->rooms, vision->rooms, rooms.labels,
+                                  all, k, wo.step);
   if (!sweep.ok()) return Fail(sweep.status());
   const eval::WeightPoint best = eval::BestWeight(*sweep);
 
   ProgressBar ibar("inner CV for w");
-  auto inner = eval::ChooseWeightsByInnerCv(ldata, *vdata, *nn, rooms.groups, rooms.folds,
-                                            vision->temperature, DictionaryMethod::kMcabe, trainer,
-                                            wo, pool, [&](int d, int n) {
-                                              ibar.Update(static_cast<double>(d) / n,
-                                                          std::to_string(d) + "/" + std::to_string(n));
-                                            });
+  auto inner = eval::ChooseWeightsByInnerCv(
+      ldata, *vdata, *nn, rooms.groups, rooms.folds, vision->temperature,
+      DictionaryMethod::kMcabe, trainer, wo, pool, [&](int d, int n) {
+        ibar.Update(static_cast<double>(d) / n,
+                    std::to_string(d) + "/" + std::to_string(n));
+      });
   if (!inner.ok()) return Fail(inner.status());
   ibar.Done();
 
-  std::vector<double> w_best(all.size(), best.w), w_default(all.size(), trainer.laser_weight);
+  std::vector<double> w_best(all.size(), best.w),
+      w_default(all.size(), trainer.laser_weight);
   auto fused_best = eval::FuseAll(laser->rooms, vision->rooms, w_best);
-  auto fused_inner = eval::FuseAll(laser->rooms, vision->rooms, inner->room_weight);
+  auto fused_inner =
+      eval::FuseAll(laser->rooms, vision->rooms, inner->room_weight);
   auto fused_default = eval::FuseAll(laser->rooms, vision->rooms, w_default);
   if (!fused_best.ok() || !fused_inner.ok() || !fused_default.ok()) {
-    return Fail(!fused_best.ok() ? fused_best.status()
-                                 : (!fused_inner.ok() ? fused_inner.status() : fused_default.status()));
+    return Fail(!fused_best.ok()
+                    ? fused_best.status()
+                    : (!fused_inner.ok() ? fused_inner.status()
+                                         : fused_default.status()));
   }
   std::ostringstream md;
-  md << Header(args, rooms, "Laser, vision and fusion (paper Tables 5-7, Figs. 14, 15)")
-     << set->graphs.size() << " LMVGs; vision " << extractor << ", first " << args.max_images
-     << " images per room, " << vdata->parts.rows()
-     << " parts, greedy vision dictionary (all training parts), τ calibrated per fold on the "
+  md << Header(args, rooms,
+               "Laser, vision and fusion (paper Tables 5-7, Figs. 14, 15)")
+     << set->graphs.size() << " LMVGs; vision " << extractor << ", first "
+     << args.max_images << " images per room, " << vdata->parts.rows()
+     << " parts, greedy vision dictionary (all training parts), τ calibrated "
+        "per fold on the "
         "training parts (each without its own room).\n\n";
   std::vector<eval::MeasuresRow> rows;
   auto add = [&](const std::vector<Distribution>& d, const std::string& file,
                  const std::string& title, const std::string& note) -> Status {
-    RC_ASSIGN_OR_RETURN(eval::Measures m, Report(d, rooms.labels, categories, args.out / file,
-                                                 title, &md));
+    RC_ASSIGN_OR_RETURN(eval::Measures m, Report(d, rooms.labels, categories,
+                                                 args.out / file, title, &md));
     rows.push_back({title, m, note});
     return Status::Ok();
   };
@@ -497,44 +563,58 @@ int RunFusion(const Args& args, const Rooms& rooms, const CategorySet& categorie
     wmax = std::max(wmax, w);
     wmean += w / static_cast<double>(inner->fold_weight.size());
   }
-  Status s = add(laser->rooms, "fusion_laser.svg", "Laser only (MCABE)", "Table 6");
-  if (s.ok()) s = add(vision->rooms, "fusion_vision.svg", "Vision only (greedy)", "Table 5");
+  Status s =
+      add(laser->rooms, "fusion_laser.svg", "Laser only (MCABE)", "Table 6");
+  if (s.ok())
+    s = add(vision->rooms, "fusion_vision.svg", "Vision only (greedy)",
+            "Table 5");
   if (s.ok()) {
-    s = add(*fused_best, "fusion_best_on_test.svg", "Fused, w = " + F2(best.w) + " (best on test)",
-            "paper's protocol (Table 7): w picked on the test rooms — optimistic");
+    s = add(
+        *fused_best, "fusion_best_on_test.svg",
+        "Fused, w = " + F2(best.w) + " (best on test)",
+        "paper's protocol (Table 7): w picked on the test rooms — optimistic");
   }
   if (s.ok()) {
     s = add(*fused_inner, "fusion_inner_cv.svg", "Fused, w by inner CV",
-            "honest: w per outer fold from " + std::to_string(inner->inner_folds_run) +
-                " inner folds in all; w mean " + F2(wmean) + ", range " + F2(wmin) + "-" +
-                F2(wmax));
+            "honest: w per outer fold from " +
+                std::to_string(inner->inner_folds_run) +
+                " inner folds in all; w mean " + F2(wmean) + ", range " +
+                F2(wmin) + "-" + F2(wmax));
   }
   if (s.ok()) {
     s = add(*fused_default, "fusion_default_w.svg",
-            "Fused, w = " + F2(trainer.laser_weight) + " (paper's value)", "fixed a priori");
+            "Fused, w = " + F2(trainer.laser_weight) + " (paper's value)",
+            "fixed a priori");
   }
   if (!s.ok()) return Fail(s);
-  s = eval::WriteTextFile(args.out / "fusion_weight_sweep.svg",
-                          eval::WeightSweepSvg(*sweep, {best.w},
-                                               "Fusion: Msr and Acc vs laser weight w"));
+  s = eval::WriteTextFile(
+      args.out / "fusion_weight_sweep.svg",
+      eval::WeightSweepSvg(*sweep, {best.w},
+                           "Fusion: Msr and Acc vs laser weight w"));
   std::vector<eval::BoxSeries> box = {{"laser", {}}, {"vision", {}}};
   for (size_t r = 0; r < all.size(); ++r) {
-    if (laser->rooms[r].available) box[0].values.push_back(laser->rooms[r].p[laser->rooms[r].Map()]);
-    if (vision->rooms[r].available) box[1].values.push_back(vision->rooms[r].p[vision->rooms[r].Map()]);
+    if (laser->rooms[r].available)
+      box[0].values.push_back(laser->rooms[r].p[laser->rooms[r].Map()]);
+    if (vision->rooms[r].available)
+      box[1].values.push_back(vision->rooms[r].p[vision->rooms[r].Map()]);
   }
   if (s.ok()) {
-    s = eval::WriteTextFile(args.out / "confidence_boxplot.svg",
-                            eval::BoxPlotSvg(box, "Confidence of the answer per test room",
-                                             "probability of the MAP category"));
+    s = eval::WriteTextFile(
+        args.out / "confidence_boxplot.svg",
+        eval::BoxPlotSvg(box, "Confidence of the answer per test room",
+                         "probability of the MAP category"));
   }
-  md << "## Summary\n\n" << eval::MeasuresTable("configuration", rows)
-     << "\nWeight sweep: [fusion_weight_sweep.svg](fusion_weight_sweep.svg); confidences: "
-        "[confidence_boxplot.svg](confidence_boxplot.svg).\n\n| w | Msr | Acc | Std |\n|---|---|---|---|\n";
+  md << "## Summary\n\n"
+     << eval::MeasuresTable("configuration", rows)
+     << "\nWeight sweep: [fusion_weight_sweep.svg](fusion_weight_sweep.svg); "
+        "confidences: "
+        "[confidence_boxplot.svg](confidence_boxplot.svg).\n\n| w | Msr | Acc "
+        "| Std |\n|---|---|---|---|\n";
   for (const auto& p : *sweep) {
     const int pct = static_cast<int>(std::lround(p.w * 100));
     if (pct % 10 == 0 || std::abs(p.w - best.w) < 1e-9 || pct == 88) {
-      md << "| " << F2(p.w) << " | " << F2(p.measures.msr) << " | " << F2(p.measures.acc) << " | "
-         << F2(p.measures.std) << " |\n";
+      md << "| " << F2(p.w) << " | " << F2(p.measures.msr) << " | "
+         << F2(p.measures.acc) << " | " << F2(p.measures.std) << " |\n";
     }
   }
   md << "\nTotal " << Elapsed(start) << ".\n";
@@ -550,15 +630,17 @@ int RunFusion(const Args& args, const Rooms& rooms, const CategorySet& categorie
   return 0;
 }
 
-int RunBaselines(const Args& args, const Rooms& rooms, const CategorySet& categories,
-                 ThreadPool* pool) {
+int RunBaselines(const Args& args, const Rooms& rooms,
+                 const CategorySet& categories, ThreadPool* pool) {
 #if ROOMCAT_EVAL_BASELINES
   const auto start = Clock::now();
   std::vector<sim::DatasetRoom> loaded;
   {
     ProgressBar bar("loading rooms");
     for (size_t r = 0; r < rooms.dirs.size(); ++r) {
-      auto room = sim::LoadRoom(rooms.dirs[r], {.images = false, .ground_truth = false, .laser = true});
+      auto room = sim::LoadRoom(
+          rooms.dirs[r],
+          {.images = false, .ground_truth = false, .laser = true});
       if (!room.ok()) return Fail(room.status());
       loaded.push_back(std::move(*room));
       bar.Update(static_cast<double>(r + 1) / rooms.dirs.size());
@@ -570,29 +652,34 @@ int RunBaselines(const Args& args, const Rooms& rooms, const CategorySet& catego
   std::vector<eval::MeasuresRow> rows;
   for (const std::string name : {"mozos-adaboost", "hoc-svm"}) {
     const auto t = Clock::now();
-    std::vector<Distribution> out(rooms.ids.size(), Distribution::Unavailable(categories.size()));
+    std::vector<Distribution> out(rooms.ids.size(),
+                                  Distribution::Unavailable(categories.size()));
     ProgressBar bar(name + " folds");
     for (size_t f = 0; f < rooms.folds.size(); ++f) {
       auto clf = baselines::MakeBaseline(name);
       if (!clf.ok()) return Fail(clf.status());
       std::vector<categorize::TrainingRoom> train;
-      for (int r : rooms.folds[f].train) train.push_back({&loaded[r].session, rooms.labels[r]});
+      for (int r : rooms.folds[f].train)
+        train.push_back({&loaded[r].session, rooms.labels[r]});
       Status s = (*clf)->Train(train, categories, pool);
-      if (!s.ok()) return Fail(s.WithContext(name + " fold " + std::to_string(f)));
+      if (!s.ok())
+        return Fail(s.WithContext(name + " fold " + std::to_string(f)));
       for (int r : rooms.folds[f].test) {
         auto p = (*clf)->Predict(loaded[r].session);
-        if (!p.ok()) return Fail(p.status().WithContext(name + " room " + rooms.ids[r]));
+        if (!p.ok())
+          return Fail(p.status().WithContext(name + " room " + rooms.ids[r]));
         out[r] = Distribution{*p, true};
       }
       bar.Update(static_cast<double>(f + 1) / rooms.folds.size());
     }
     bar.Done();
-    auto ms = Report(out, rooms.labels, categories, args.out / ("baseline_" + name + ".svg"),
-                     name, &md);
+    auto ms = Report(out, rooms.labels, categories,
+                     args.out / ("baseline_" + name + ".svg"), name, &md);
     if (!ms.ok()) return Fail(ms.status());
     rows.push_back({name, *ms, Elapsed(t)});
   }
-  md << "## Summary\n\n" << eval::MeasuresTable("baseline", rows) << "\nTotal " << Elapsed(start)
+  md << "## Summary\n\n"
+     << eval::MeasuresTable("baseline", rows) << "\nTotal " << Elapsed(start)
      << ".\n";
   const Status s = eval::WriteTextFile(args.out / "report.md", md.str());
   if (!s.ok()) return Fail(s);
@@ -674,7 +761,8 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
         args.methods.push_back(*p);
       }
     } else {
-      std::cerr << "roomcat eval: bad argument '" << a << " " << v << "'\n" << kUsage;
+      std::cerr << "roomcat eval: bad argument '" << a << " " << v << "'\n"
+                << kUsage;
       return 2;
     }
   }
@@ -683,7 +771,8 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
     return 2;
   }
   if (args.cache.empty()) args.cache = args.out / "cache";
-  const std::vector<std::string> known = {"tour-length", "dictionary", "fusion", "baselines"};
+  const std::vector<std::string> known = {"tour-length", "dictionary", "fusion",
+                                          "baselines"};
   if (std::find(known.begin(), known.end(), args.experiment) == known.end()) {
     std::cerr << "roomcat eval: unknown experiment '" << args.experiment
               << "' (tour-length, dictionary, fusion, baselines)\n";
@@ -694,15 +783,20 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
   if (!rooms.ok()) return Fail(rooms.status());
   std::error_code ec;
   fs::create_directories(args.out, ec);
-  if (ec) return Fail(InternalError("cannot create " + args.out.string() + ": " + ec.message()));
+  if (ec)
+    return Fail(InternalError("cannot create " + args.out.string() + ": " +
+                              ec.message()));
   // The calling thread works too: threads - 1 pool workers.
   ThreadPool pool({.num_threads = std::max(1, args.threads - 1)});
   categorize::TrainerOptions trainer;
   trainer.laser_mcabe.seed = args.seed;
   trainer.ap.seed = args.seed;
-  if (args.experiment == "dictionary") return RunDictionary(args, *rooms, categories, trainer, &pool);
-  if (args.experiment == "tour-length") return RunTourLength(args, *rooms, categories, trainer, &pool);
-  if (args.experiment == "fusion") return RunFusion(args, *rooms, categories, trainer, &pool);
+  if (args.experiment == "dictionary")
+    return RunDictionary(args, *rooms, categories, trainer, &pool);
+  if (args.experiment == "tour-length")
+    return RunTourLength(args, *rooms, categories, trainer, &pool);
+  if (args.experiment == "fusion")
+    return RunFusion(args, *rooms, categories, trainer, &pool);
   return RunBaselines(args, *rooms, categories, &pool);
 }
 

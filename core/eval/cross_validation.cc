@@ -15,26 +15,26 @@ constexpr float kNone = -std::numeric_limits<float>::infinity();
 
 }  // namespace
 
-Result<std::vector<Distribution>> LaserTrainPredict(const LaserData& data,
-                                                    const std::vector<int>& train_rooms,
-                                                    const std::vector<int>& test_rooms,
-                                                    categorize::DictionaryMethod method,
-                                                    const categorize::TrainerOptions& options,
-                                                    LaserModelStats* stats) {
+Result<std::vector<Distribution>> LaserTrainPredict(
+    const LaserData& data, const std::vector<int>& train_rooms,
+    const std::vector<int>& test_rooms, categorize::DictionaryMethod method,
+    const categorize::TrainerOptions& options, LaserModelStats* stats) {
   if (data.psi == nullptr) return InvalidArgumentError("laser data without ψ");
   const int k = data.num_categories;
   std::vector<char> is_train(data.room_label.size(), 0);
   for (int r : train_rooms) is_train[r] = 1;
   for (int r : test_rooms) {
     if (is_train[r]) {
-      return InvalidArgumentError("room " + std::to_string(r) + " is in both train and test");
+      return InvalidArgumentError("room " + std::to_string(r) +
+                                  " is in both train and test");
     }
   }
   // Training LMVGs grouped by the categories that have any (MCABE and AP
   // need every category they see to be non-empty).
   std::vector<std::vector<learning::ElementId>> by_category(k);
   for (int g = 0; g < static_cast<int>(data.graph_room.size()); ++g) {
-    if (is_train[data.graph_room[g]]) by_category[data.room_label[data.graph_room[g]]].push_back(g);
+    if (is_train[data.graph_room[g]])
+      by_category[data.room_label[data.graph_room[g]]].push_back(g);
   }
   learning::CategoryMembers members;
   std::vector<CategoryId> present;
@@ -44,11 +44,13 @@ Result<std::vector<Distribution>> LaserTrainPredict(const LaserData& data,
       present.push_back(c);
     }
   }
-  if (present.empty()) return FailedPreconditionError("no training LMVG in this fold");
+  if (present.empty())
+    return FailedPreconditionError("no training LMVG in this fold");
   std::vector<std::vector<learning::ElementId>> exemplars(k);
-  RC_ASSIGN_OR_RETURN(learning::CategoryMembers chosen,
-                      categorize::SelectDictionary(method, *data.psi, members, options,
-                                                   /*vision=*/false, /*pool=*/nullptr));
+  RC_ASSIGN_OR_RETURN(
+      learning::CategoryMembers chosen,
+      categorize::SelectDictionary(method, *data.psi, members, options,
+                                   /*vision=*/false, /*pool=*/nullptr));
   int total = 0;
   for (int i = 0; i < chosen.num_categories(); ++i) {
     exemplars[present[i]] = chosen.members[i];
@@ -69,7 +71,8 @@ Result<std::vector<Distribution>> LaserTrainPredict(const LaserData& data,
         psi[c].resize(exemplars[c].size());
         RC_RETURN_IF_ERROR(data.psi->Affinities(g, exemplars[c], psi[c]));
       }
-      RC_ASSIGN_OR_RETURN(Distribution d, categorize::LaserPartDistribution(psi));
+      RC_ASSIGN_OR_RETURN(Distribution d,
+                          categorize::LaserPartDistribution(psi));
       votes.push_back(std::move(d));
     }
     RC_ASSIGN_OR_RETURN(Distribution room, categorize::SoftVote(votes, k));
@@ -78,9 +81,9 @@ Result<std::vector<Distribution>> LaserTrainPredict(const LaserData& data,
   return out;
 }
 
-Result<VisionNeighbours> VisionNeighbours::Compute(const VisionData& data,
-                                                   const std::vector<int>& group_of_room,
-                                                   ThreadPool* pool) {
+Result<VisionNeighbours> VisionNeighbours::Compute(
+    const VisionData& data, const std::vector<int>& group_of_room,
+    ThreadPool* pool) {
   const int n = static_cast<int>(data.parts.rows());
   const int k = data.num_categories;
   if (static_cast<int>(data.part_room.size()) != n) {
@@ -104,7 +107,8 @@ Result<VisionNeighbours> VisionNeighbours::Compute(const VisionData& data,
     const int begin = static_cast<int>(b) * kBlock;
     const int rows = std::min(kBlock, n - begin);
     // Squared distances of this block's parts to all parts.
-    Eigen::MatrixXf dot = data.parts.middleRows(begin, rows) * data.parts.transpose();
+    Eigen::MatrixXf dot =
+        data.parts.middleRows(begin, rows) * data.parts.transpose();
     for (int a = 0; a < rows; ++a) {
       const int i = begin + a;
       float* val = &nn.value_[static_cast<size_t>(i) * k * 2];
@@ -136,31 +140,36 @@ Result<VisionNeighbours> VisionNeighbours::Compute(const VisionData& data,
 float VisionNeighbours::Best(int part, CategoryId c, int excluded_group) const {
   const size_t o = (static_cast<size_t>(part) * k_ + c) * 2;
   if (group_[o] >= 0 && group_[o] != excluded_group) return value_[o];
-  if (group_[o + 1] >= 0 && group_[o + 1] != excluded_group) return value_[o + 1];
+  if (group_[o + 1] >= 0 && group_[o + 1] != excluded_group)
+    return value_[o + 1];
   return kNone;
 }
 
-Result<double> VisionTemperature(const VisionData& data, const VisionNeighbours& nn,
-                                 const std::vector<int>& group_of_room, int excluded_group,
-                                 const vision::TemperatureCalibrationOptions& options) {
+Result<double> VisionTemperature(
+    const VisionData& data, const VisionNeighbours& nn,
+    const std::vector<int>& group_of_room, int excluded_group,
+    const vision::TemperatureCalibrationOptions& options) {
   const int k = data.num_categories;
   std::vector<int> rows;
   for (int i = 0; i < nn.num_parts(); ++i) {
     if (group_of_room[data.part_room[i]] != excluded_group) rows.push_back(i);
   }
-  if (rows.empty()) return FailedPreconditionError("no training part to calibrate τ on");
+  if (rows.empty())
+    return FailedPreconditionError("no training part to calibrate τ on");
   Eigen::MatrixXf best(static_cast<int>(rows.size()), k);
   std::vector<CategoryId> labels(rows.size());
   for (size_t r = 0; r < rows.size(); ++r) {
     labels[r] = data.room_label[data.part_room[rows[r]]];
-    for (int c = 0; c < k; ++c) best(static_cast<int>(r), c) = nn.Best(rows[r], c, excluded_group);
+    for (int c = 0; c < k; ++c)
+      best(static_cast<int>(r), c) = nn.Best(rows[r], c, excluded_group);
   }
   RC_ASSIGN_OR_RETURN(vision::TemperatureCalibration cal,
                       vision::CalibrateTemperature(best, labels, options));
   return cal.temperature;
 }
 
-Result<Distribution> VisionPredict(const VisionData& data, const VisionNeighbours& nn, int room,
+Result<Distribution> VisionPredict(const VisionData& data,
+                                   const VisionNeighbours& nn, int room,
                                    int excluded_group, double temperature) {
   const int k = data.num_categories;
   // Per image: the soft vote of its parts (CategorizeImage); per room: of its
@@ -195,13 +204,15 @@ Result<Distribution> VisionPredict(const VisionData& data, const VisionNeighbour
   return Distribution{std::move(p), true};
 }
 
-Result<CvRun> LaserCrossValidate(const LaserData& data, const std::vector<Fold>& folds,
-                                 categorize::DictionaryMethod method,
-                                 const categorize::TrainerOptions& options, ThreadPool* pool,
-                                 const std::function<void(int, int)>& progress) {
+Result<CvRun> LaserCrossValidate(
+    const LaserData& data, const std::vector<Fold>& folds,
+    categorize::DictionaryMethod method,
+    const categorize::TrainerOptions& options, ThreadPool* pool,
+    const std::function<void(int, int)>& progress) {
   CvRun run;
   run.folds = static_cast<int>(folds.size());
-  run.rooms.assign(data.room_label.size(), Distribution::Unavailable(data.num_categories));
+  run.rooms.assign(data.room_label.size(),
+                   Distribution::Unavailable(data.num_categories));
   std::vector<Status> status(folds.size());
   std::vector<int64_t> exemplars(folds.size(), 0);
   std::mutex mutex;
@@ -209,12 +220,14 @@ Result<CvRun> LaserCrossValidate(const LaserData& data, const std::vector<Fold>&
   // Folds in parallel; each fold's selection runs on its thread alone.
   ParallelFor(pool, folds.size(), [&](size_t f) {
     LaserModelStats stats;
-    auto d = LaserTrainPredict(data, folds[f].train, folds[f].test, method, options, &stats);
+    auto d = LaserTrainPredict(data, folds[f].train, folds[f].test, method,
+                               options, &stats);
     if (!d.ok()) {
       status[f] = d.status().WithContext("fold " + std::to_string(f));
       return;
     }
-    for (size_t t = 0; t < folds[f].test.size(); ++t) run.rooms[folds[f].test[t]] = (*d)[t];
+    for (size_t t = 0; t < folds[f].test.size(); ++t)
+      run.rooms[folds[f].test[t]] = (*d)[t];
     exemplars[f] = stats.exemplars;
     std::lock_guard<std::mutex> lock(mutex);
     if (progress) progress(++done, static_cast<int>(folds.size()));
@@ -224,12 +237,15 @@ Result<CvRun> LaserCrossValidate(const LaserData& data, const std::vector<Fold>&
   return run;
 }
 
-Result<CvRun> VisionCrossValidate(const VisionData& data, const VisionNeighbours& nn,
+Result<CvRun> VisionCrossValidate(const VisionData& data,
+                                  const VisionNeighbours& nn,
                                   const std::vector<int>& group_of_room,
-                                  const std::vector<Fold>& folds, ThreadPool* pool) {
+                                  const std::vector<Fold>& folds,
+                                  ThreadPool* pool) {
   CvRun run;
   run.folds = static_cast<int>(folds.size());
-  run.rooms.assign(data.room_label.size(), Distribution::Unavailable(data.num_categories));
+  run.rooms.assign(data.room_label.size(),
+                   Distribution::Unavailable(data.num_categories));
   run.temperature.assign(folds.size(), 0.0);
   std::vector<Status> status(folds.size());
   ParallelFor(pool, folds.size(), [&](size_t f) {

@@ -31,7 +31,8 @@ struct LaserData {
   int num_categories = 0;
   std::vector<CategoryId> room_label;  // per room
   std::vector<int> graph_room;         // per LMVG: its room
-  learning::AffinityProvider* psi = nullptr;  // over all LMVGs (ids = LMVG index)
+  learning::AffinityProvider* psi =
+      nullptr;  // over all LMVGs (ids = LMVG index)
 };
 
 struct LaserModelStats {
@@ -42,12 +43,11 @@ struct LaserModelStats {
 // Selects a dictionary from the LMVGs of `train_rooms` and returns the laser
 // distribution of each of `test_rooms` (unavailable for a room without
 // LMVG). Categories without a training LMVG get no exemplar (μ = 0).
-Result<std::vector<Distribution>> LaserTrainPredict(const LaserData& data,
-                                                    const std::vector<int>& train_rooms,
-                                                    const std::vector<int>& test_rooms,
-                                                    categorize::DictionaryMethod method,
-                                                    const categorize::TrainerOptions& options,
-                                                    LaserModelStats* stats = nullptr);
+Result<std::vector<Distribution>> LaserTrainPredict(
+    const LaserData& data, const std::vector<int>& train_rooms,
+    const std::vector<int>& test_rooms, categorize::DictionaryMethod method,
+    const categorize::TrainerOptions& options,
+    LaserModelStats* stats = nullptr);
 
 // ---- Vision ------------------------------------------------------------
 
@@ -70,7 +70,8 @@ struct VisionData {
 class VisionNeighbours {
  public:
   static Result<VisionNeighbours> Compute(const VisionData& data,
-                                          const std::vector<int>& group_of_room, ThreadPool* pool);
+                                          const std::vector<int>& group_of_room,
+                                          ThreadPool* pool);
 
   // Best affinity of part i to category c among parts whose group is
   // neither i's own nor `excluded_group` (-1: none); -inf when there is none.
@@ -85,14 +86,16 @@ class VisionNeighbours {
 
 // τ calibrated on the training parts of a fold that holds out
 // `excluded_group` (each part scored without its own group's parts).
-Result<double> VisionTemperature(const VisionData& data, const VisionNeighbours& nn,
-                                 const std::vector<int>& group_of_room, int excluded_group,
-                                 const vision::TemperatureCalibrationOptions& options = {});
+Result<double> VisionTemperature(
+    const VisionData& data, const VisionNeighbours& nn,
+    const std::vector<int>& group_of_room, int excluded_group,
+    const vision::TemperatureCalibrationOptions& options = {});
 
 // Vision distribution of `room` with the dictionary of all parts outside its
 // own group and `excluded_group`; unavailable when the room has no part.
-Result<Distribution> VisionPredict(const VisionData& data, const VisionNeighbours& nn,
-                                   int room, int excluded_group, double temperature);
+Result<Distribution> VisionPredict(const VisionData& data,
+                                   const VisionNeighbours& nn, int room,
+                                   int excluded_group, double temperature);
 
 // ---- Runs --------------------------------------------------------------
 
@@ -105,14 +108,17 @@ struct CvRun {
   int folds = 0;
 };
 
-Result<CvRun> LaserCrossValidate(const LaserData& data, const std::vector<Fold>& folds,
-                                 categorize::DictionaryMethod method,
-                                 const categorize::TrainerOptions& options, ThreadPool* pool,
-                                 const std::function<void(int, int)>& progress = nullptr);
+Result<CvRun> LaserCrossValidate(
+    const LaserData& data, const std::vector<Fold>& folds,
+    categorize::DictionaryMethod method,
+    const categorize::TrainerOptions& options, ThreadPool* pool,
+    const std::function<void(int, int)>& progress = nullptr);
 
-Result<CvRun> VisionCrossValidate(const VisionData& data, const VisionNeighbours& nn,
+Result<CvRun> VisionCrossValidate(const VisionData& data,
+                                  const VisionNeighbours& nn,
                                   const std::vector<int>& group_of_room,
-                                  const std::vector<Fold>& folds, ThreadPool* pool);
+                                  const std::vector<Fold>& folds,
+                                  ThreadPool* pool);
 
 }  // namespace roomcat::eval
 

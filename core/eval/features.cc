@@ -36,7 +36,9 @@ class Writer {
     U32(static_cast<uint32_t>(s.size()));
     out_ += s;
   }
-  void Raw(const void* p, size_t n) { out_.append(static_cast<const char*>(p), n); }
+  void Raw(const void* p, size_t n) {
+    out_.append(static_cast<const char*>(p), n);
+  }
   const std::string& data() const { return out_; }
 
  private:
@@ -49,7 +51,9 @@ class Reader {
   bool U32(uint32_t* v) {
     if (pos_ + 4 > data_.size()) return false;
     *v = 0;
-    for (int i = 0; i < 4; ++i) *v |= static_cast<uint32_t>(static_cast<unsigned char>(data_[pos_ + i])) << (8 * i);
+    for (int i = 0; i < 4; ++i)
+      *v |= static_cast<uint32_t>(static_cast<unsigned char>(data_[pos_ + i]))
+            << (8 * i);
     pos_ += 4;
     return true;
   }
@@ -82,8 +86,10 @@ class Reader {
   size_t pos_ = 0;
 };
 
-Status WriteAtomically(const std::filesystem::path& path, const std::string& bytes) {
-  if (!path.parent_path().empty()) std::filesystem::create_directories(path.parent_path());
+Status WriteAtomically(const std::filesystem::path& path,
+                       const std::string& bytes) {
+  if (!path.parent_path().empty())
+    std::filesystem::create_directories(path.parent_path());
   const std::filesystem::path tmp = path.string() + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
@@ -93,7 +99,8 @@ Status WriteAtomically(const std::filesystem::path& path, const std::string& byt
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) return InternalError("cannot rename " + tmp.string() + ": " + ec.message());
+  if (ec)
+    return InternalError("cannot rename " + tmp.string() + ": " + ec.message());
   return Status::Ok();
 }
 
@@ -112,11 +119,14 @@ std::string RoomsKey(const std::vector<std::filesystem::path>& room_dirs) {
   return key;
 }
 
-Result<LaserFeatures> ParseLaser(std::string bytes, uint64_t fingerprint, size_t rooms) {
+Result<LaserFeatures> ParseLaser(std::string bytes, uint64_t fingerprint,
+                                 size_t rooms) {
   Reader in(std::move(bytes));
   uint64_t fp;
-  if (!in.Magic(kLaserMagic) || !in.U64(&fp)) return DataLossError("bad header");
-  if (fp != fingerprint) return FailedPreconditionError("made from other rooms or options");
+  if (!in.Magic(kLaserMagic) || !in.U64(&fp))
+    return DataLossError("bad header");
+  if (fp != fingerprint)
+    return FailedPreconditionError("made from other rooms or options");
   LaserFeatures f;
   std::string vocab;
   if (!in.Bytes(&vocab)) return DataLossError("truncated vocabulary");
@@ -132,24 +142,30 @@ Result<LaserFeatures> ParseLaser(std::string bytes, uint64_t fingerprint, size_t
     for (uint32_t i = 0; i < g; ++i) {
       std::string s;
       v1::Lmvg p;
-      if (!in.Bytes(&s) || !p.ParseFromString(s)) return DataLossError("corrupt LMVG");
+      if (!in.Bytes(&s) || !p.ParseFromString(s))
+        return DataLossError("corrupt LMVG");
       RC_ASSIGN_OR_RETURN(lmvg::Graph graph, lmvg::FromProto(p));
       f.rooms[r].push_back(std::move(graph));
     }
   }
   uint32_t end;
-  if (!in.U32(&end) || end != kEndMark) return DataLossError("truncated (no end mark)");
+  if (!in.U32(&end) || end != kEndMark)
+    return DataLossError("truncated (no end mark)");
   return f;
 }
 
-Result<VisionFeatures> ParseVision(std::string bytes, uint64_t fingerprint, size_t rooms) {
+Result<VisionFeatures> ParseVision(std::string bytes, uint64_t fingerprint,
+                                   size_t rooms) {
   Reader in(std::move(bytes));
   uint64_t fp;
-  if (!in.Magic(kVisionMagic) || !in.U64(&fp)) return DataLossError("bad header");
-  if (fp != fingerprint) return FailedPreconditionError("made from other rooms or options");
+  if (!in.Magic(kVisionMagic) || !in.U64(&fp))
+    return DataLossError("bad header");
+  if (fp != fingerprint)
+    return FailedPreconditionError("made from other rooms or options");
   VisionFeatures f;
   uint32_t n;
-  if (!in.Bytes(&f.extractor) || !in.U32(&n) || n != rooms) return DataLossError("bad header");
+  if (!in.Bytes(&f.extractor) || !in.U32(&n) || n != rooms)
+    return DataLossError("bad header");
   f.rooms.resize(n);
   for (uint32_t r = 0; r < n; ++r) {
     uint32_t images;
@@ -158,12 +174,14 @@ Result<VisionFeatures> ParseVision(std::string bytes, uint64_t fingerprint, size
       uint32_t rows, cols;
       if (!in.U32(&rows) || !in.U32(&cols)) return DataLossError("truncated");
       vision::FeatureMatrix m(rows, cols);
-      if (!in.Raw(m.data(), sizeof(float) * rows * cols)) return DataLossError("truncated");
+      if (!in.Raw(m.data(), sizeof(float) * rows * cols))
+        return DataLossError("truncated");
       f.rooms[r].push_back(std::move(m));
     }
   }
   uint32_t end;
-  if (!in.U32(&end) || end != kEndMark) return DataLossError("truncated (no end mark)");
+  if (!in.U32(&end) || end != kEndMark)
+    return DataLossError("truncated (no end mark)");
   return f;
 }
 
@@ -183,9 +201,12 @@ std::string LaserFeatureOptions::Describe() const {
   s.precision(17);
   s << "laser-v1 scans_per_map=" << pipeline.local_map.scans_per_map
     << " node_keep_fraction=" << pipeline.lmvg.node_keep_fraction
-    << " min_tour_scans=" << pipeline.min_tour_scans << " min_parts=" << pipeline.min_parts
-    << " layer2=" << vocabulary.layer2_types << " layer3=" << vocabulary.layer3_types
-    << " layer3_stride=" << vocabulary.layer3_stride << " stride=" << vocabulary_scan_stride;
+    << " min_tour_scans=" << pipeline.min_tour_scans
+    << " min_parts=" << pipeline.min_parts
+    << " layer2=" << vocabulary.layer2_types
+    << " layer3=" << vocabulary.layer3_types
+    << " layer3_stride=" << vocabulary.layer3_stride
+    << " stride=" << vocabulary_scan_stride;
   return s.str();
 }
 
@@ -203,16 +224,18 @@ std::string VisionFeatureOptions::Describe() const {
          " max_images=" + std::to_string(max_images_per_room);
 }
 
-Result<LaserFeatures> LoadOrBuildLaserFeatures(const std::vector<std::filesystem::path>& room_dirs,
-                                               const LaserFeatureOptions& options,
-                                               const std::filesystem::path& cache_file,
-                                               ThreadPool* pool, const StageProgress& progress) {
+Result<LaserFeatures> LoadOrBuildLaserFeatures(
+    const std::vector<std::filesystem::path>& room_dirs,
+    const LaserFeatureOptions& options, const std::filesystem::path& cache_file,
+    ThreadPool* pool, const StageProgress& progress) {
   RC_RETURN_IF_ERROR(options.Validate());
   auto log = Logger("core");
-  const uint64_t fingerprint = Fingerprint(options.Describe() + "|" + RoomsKey(room_dirs));
+  const uint64_t fingerprint =
+      Fingerprint(options.Describe() + "|" + RoomsKey(room_dirs));
   if (!cache_file.empty()) {
     if (auto bytes = ReadAll(cache_file)) {
-      auto parsed = ParseLaser(std::move(*bytes), fingerprint, room_dirs.size());
+      auto parsed =
+          ParseLaser(std::move(*bytes), fingerprint, room_dirs.size());
       if (parsed.ok()) return parsed;
       log->warn("rebuilding LMVGs: {} unusable ({})", cache_file.string(),
                 parsed.status().ToString());
@@ -221,7 +244,8 @@ Result<LaserFeatures> LoadOrBuildLaserFeatures(const std::vector<std::filesystem
   auto tell = [&](std::string_view stage, int64_t done, int64_t total) {
     if (progress) progress(stage, done, total);
   };
-  const sim::LoadRoomOptions laser_only{.images = false, .ground_truth = false, .laser = true};
+  const sim::LoadRoomOptions laser_only{
+      .images = false, .ground_truth = false, .laser = true};
   // 1. Vocabulary from a stride of every room's scans (label-free).
   std::vector<std::vector<sensor::LaserScan>> sampled(room_dirs.size());
   std::vector<Status> status(room_dirs.size());
@@ -235,7 +259,8 @@ Result<LaserFeatures> LoadOrBuildLaserFeatures(const std::vector<std::filesystem
       return;
     }
     auto& scans = room->session.scans;
-    for (size_t i = 0; i < scans.size(); i += static_cast<size_t>(options.vocabulary_scan_stride)) {
+    for (size_t i = 0; i < scans.size();
+         i += static_cast<size_t>(options.vocabulary_scan_stride)) {
       sampled[r].push_back(std::move(scans[i]));
     }
     std::lock_guard<std::mutex> lock(mutex);
@@ -247,8 +272,8 @@ Result<LaserFeatures> LoadOrBuildLaserFeatures(const std::vector<std::filesystem
     for (const auto& s : room) views.push_back(laser::ViewOf(s));
   }
   LaserFeatures features;
-  RC_ASSIGN_OR_RETURN(features.vocabulary,
-                      laser::Vocabulary::LearnFromScans(views, options.vocabulary));
+  RC_ASSIGN_OR_RETURN(features.vocabulary, laser::Vocabulary::LearnFromScans(
+                                               views, options.vocabulary));
   views.clear();
   sampled.clear();
 
@@ -261,9 +286,11 @@ Result<LaserFeatures> LoadOrBuildLaserFeatures(const std::vector<std::filesystem
       status[r] = room.status();
       return;
     }
-    auto tours = laser::BuildSessionLmvgs(room->session, features.vocabulary, options.pipeline);
+    auto tours = laser::BuildSessionLmvgs(room->session, features.vocabulary,
+                                          options.pipeline);
     if (!tours.ok()) {
-      status[r] = tours.status().WithContext("room " + room_dirs[r].filename().string());
+      status[r] = tours.status().WithContext("room " +
+                                             room_dirs[r].filename().string());
       return;
     }
     for (auto& t : *tours) features.rooms[r].push_back(std::move(t.graph));
@@ -280,7 +307,8 @@ Result<LaserFeatures> LoadOrBuildLaserFeatures(const std::vector<std::filesystem
     w.U32(static_cast<uint32_t>(features.rooms.size()));
     for (const auto& graphs : features.rooms) {
       w.U32(static_cast<uint32_t>(graphs.size()));
-      for (const auto& g : graphs) w.Bytes(lmvg::ToProto(g).SerializeAsString());
+      for (const auto& g : graphs)
+        w.Bytes(lmvg::ToProto(g).SerializeAsString());
     }
     w.U32(kEndMark);
     RC_RETURN_IF_ERROR(WriteAtomically(cache_file, w.data()));
@@ -289,31 +317,39 @@ Result<LaserFeatures> LoadOrBuildLaserFeatures(const std::vector<std::filesystem
 }
 
 Result<VisionFeatures> LoadOrBuildVisionFeatures(
-    const std::vector<std::filesystem::path>& room_dirs, const VisionFeatureOptions& options,
-    const std::filesystem::path& cache_file, ThreadPool* pool, const StageProgress& progress) {
+    const std::vector<std::filesystem::path>& room_dirs,
+    const VisionFeatureOptions& options,
+    const std::filesystem::path& cache_file, ThreadPool* pool,
+    const StageProgress& progress) {
   RC_RETURN_IF_ERROR(options.Validate());
   auto log = Logger("core");
-  const uint64_t fingerprint = Fingerprint(options.Describe() + "|" + RoomsKey(room_dirs));
+  const uint64_t fingerprint =
+      Fingerprint(options.Describe() + "|" + RoomsKey(room_dirs));
   if (!cache_file.empty()) {
     if (auto bytes = ReadAll(cache_file)) {
-      auto parsed = ParseVision(std::move(*bytes), fingerprint, room_dirs.size());
+      auto parsed =
+          ParseVision(std::move(*bytes), fingerprint, room_dirs.size());
       if (parsed.ok()) return parsed;
-      log->warn("recomputing vision parts: {} unusable ({})", cache_file.string(),
-                parsed.status().ToString());
+      log->warn("recomputing vision parts: {} unusable ({})",
+                cache_file.string(), parsed.status().ToString());
     }
   }
-  RC_ASSIGN_OR_RETURN(auto extractor, vision::CreateFeatureExtractor(options.features));
+  RC_ASSIGN_OR_RETURN(auto extractor,
+                      vision::CreateFeatureExtractor(options.features));
   VisionFeatures features;
   features.extractor = extractor->name();
-  RC_ASSIGN_OR_RETURN(auto parts, vision::VisionPartExtractor::Create(options.pipeline,
-                                                                      std::move(extractor)));
+  RC_ASSIGN_OR_RETURN(auto parts, vision::VisionPartExtractor::Create(
+                                      options.pipeline, std::move(extractor)));
   // Images of all rooms as one job list, so both threads stay busy.
-  const sim::LoadRoomOptions images_only{.images = true, .ground_truth = false, .laser = false};
+  const sim::LoadRoomOptions images_only{
+      .images = true, .ground_truth = false, .laser = false};
   std::vector<sensor::RoomSession> sessions(room_dirs.size());
   for (size_t r = 0; r < room_dirs.size(); ++r) {
-    RC_ASSIGN_OR_RETURN(sim::DatasetRoom room, sim::LoadRoom(room_dirs[r], images_only));
+    RC_ASSIGN_OR_RETURN(sim::DatasetRoom room,
+                        sim::LoadRoom(room_dirs[r], images_only));
     sessions[r] = std::move(room.session);
-    if (static_cast<int>(sessions[r].images.size()) > options.max_images_per_room) {
+    if (static_cast<int>(sessions[r].images.size()) >
+        options.max_images_per_room) {
       sessions[r].images.resize(options.max_images_per_room);
     }
   }
@@ -321,7 +357,8 @@ Result<VisionFeatures> LoadOrBuildVisionFeatures(
   features.rooms.resize(room_dirs.size());
   for (size_t r = 0; r < sessions.size(); ++r) {
     features.rooms[r].resize(sessions[r].images.size());
-    for (size_t i = 0; i < sessions[r].images.size(); ++i) jobs.emplace_back(r, i);
+    for (size_t i = 0; i < sessions[r].images.size(); ++i)
+      jobs.emplace_back(r, i);
   }
   std::vector<Status> status(jobs.size());
   std::mutex mutex;
@@ -330,13 +367,15 @@ Result<VisionFeatures> LoadOrBuildVisionFeatures(
     auto [r, i] = jobs[j];
     auto p = parts.Extract(vision::ViewOf(sessions[r].images[i]));
     if (!p.ok()) {
-      status[j] = p.status().WithContext("room " + room_dirs[r].filename().string() + " image " +
-                                         std::to_string(i));
+      status[j] =
+          p.status().WithContext("room " + room_dirs[r].filename().string() +
+                                 " image " + std::to_string(i));
       return;
     }
     features.rooms[r][i] = std::move(p->features);
     std::lock_guard<std::mutex> lock(mutex);
-    if (progress) progress("vision parts", ++done, static_cast<int64_t>(jobs.size()));
+    if (progress)
+      progress("vision parts", ++done, static_cast<int64_t>(jobs.size()));
   });
   for (const Status& s : status) RC_RETURN_IF_ERROR(s);
 

@@ -35,9 +35,11 @@ namespace roomcat::eval {
 using StageProgress = std::function<void(std::string_view, int64_t, int64_t)>;
 
 struct LaserFeatureOptions {
-  laser::PipelineOptions pipeline;      // tour length N, LMVG down-sampling (SPEC §5, §6)
+  laser::PipelineOptions
+      pipeline;  // tour length N, LMVG down-sampling (SPEC §5, §6)
   laser::VocabularyOptions vocabulary;  // layer-2/3 learning (SPEC §4)
-  int vocabulary_scan_stride = 5;       // every k-th scan of every room teaches the vocabulary
+  int vocabulary_scan_stride =
+      5;  // every k-th scan of every room teaches the vocabulary
   Status Validate() const;
   // Everything that changes the graphs, as text (the cache fingerprint).
   std::string Describe() const;
@@ -45,22 +47,23 @@ struct LaserFeatureOptions {
 
 struct LaserFeatures {
   laser::Vocabulary vocabulary;
-  std::vector<std::vector<lmvg::Graph>> rooms;  // per room, one LMVG per short tour
+  std::vector<std::vector<lmvg::Graph>>
+      rooms;  // per room, one LMVG per short tour
 };
 
 // `room_dirs` in dataset order. Reads `cache_file` when it exists and was
 // made from the same rooms and options; else builds (rooms in parallel) and
 // writes it. An empty path disables the cache.
-Result<LaserFeatures> LoadOrBuildLaserFeatures(const std::vector<std::filesystem::path>& room_dirs,
-                                               const LaserFeatureOptions& options,
-                                               const std::filesystem::path& cache_file,
-                                               ThreadPool* pool,
-                                               const StageProgress& progress = nullptr);
+Result<LaserFeatures> LoadOrBuildLaserFeatures(
+    const std::vector<std::filesystem::path>& room_dirs,
+    const LaserFeatureOptions& options, const std::filesystem::path& cache_file,
+    ThreadPool* pool, const StageProgress& progress = nullptr);
 
 struct VisionFeatureOptions {
-  vision::VisionPipelineOptions pipeline;    // proposals and filters (SPEC §8)
-  vision::FeatureExtractorOptions features;  // CNN (dnn.model_path set) or built-in
-  int max_images_per_room = 5;               // first N images of each room (time bound)
+  vision::VisionPipelineOptions pipeline;  // proposals and filters (SPEC §8)
+  vision::FeatureExtractorOptions
+      features;                 // CNN (dnn.model_path set) or built-in
+  int max_images_per_room = 5;  // first N images of each room (time bound)
   Status Validate() const;
   std::string Describe() const;
 };
@@ -72,7 +75,8 @@ struct VisionFeatures {
 };
 
 Result<VisionFeatures> LoadOrBuildVisionFeatures(
-    const std::vector<std::filesystem::path>& room_dirs, const VisionFeatureOptions& options,
+    const std::vector<std::filesystem::path>& room_dirs,
+    const VisionFeatureOptions& options,
     const std::filesystem::path& cache_file, ThreadPool* pool,
     const StageProgress& progress = nullptr);
 

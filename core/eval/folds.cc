@@ -13,10 +13,12 @@ const char* FoldSchemeName(FoldScheme s) {
 Result<FoldScheme> ParseFoldScheme(std::string_view name) {
   if (name == "room") return FoldScheme::kLeaveOneRoomOut;
   if (name == "flat") return FoldScheme::kLeaveOneFlatOut;
-  return InvalidArgumentError("unknown fold scheme '" + std::string(name) + "' (room, flat)");
+  return InvalidArgumentError("unknown fold scheme '" + std::string(name) +
+                              "' (room, flat)");
 }
 
-std::vector<int> GroupsOf(const std::vector<std::string>& flat_ids, FoldScheme scheme) {
+std::vector<int> GroupsOf(const std::vector<std::string>& flat_ids,
+                          FoldScheme scheme) {
   std::vector<int> groups(flat_ids.size());
   std::map<std::string, int> index;
   for (std::size_t r = 0; r < flat_ids.size(); ++r) {
@@ -26,7 +28,8 @@ std::vector<int> GroupsOf(const std::vector<std::string>& flat_ids, FoldScheme s
       index.emplace("\x01room " + std::to_string(r), groups[r]);
       continue;
     }
-    auto [it, inserted] = index.emplace(flat_ids[r], static_cast<int>(index.size()));
+    auto [it, inserted] =
+        index.emplace(flat_ids[r], static_cast<int>(index.size()));
     groups[r] = it->second;
   }
   return groups;
@@ -34,7 +37,8 @@ std::vector<int> GroupsOf(const std::vector<std::string>& flat_ids, FoldScheme s
 
 namespace {
 
-std::vector<Fold> FoldsOver(const std::vector<int>& rooms, const std::vector<int>& group_of_room) {
+std::vector<Fold> FoldsOver(const std::vector<int>& rooms,
+                            const std::vector<int>& group_of_room) {
   std::set<int> groups;
   for (int r : rooms) groups.insert(group_of_room[r]);
   std::vector<Fold> folds;
@@ -56,13 +60,15 @@ Result<std::vector<Fold>> MakeFolds(const std::vector<int>& group_of_room) {
   for (std::size_t r = 0; r < rooms.size(); ++r) rooms[r] = static_cast<int>(r);
   std::vector<Fold> folds = FoldsOver(rooms, group_of_room);
   if (folds.size() < 2) {
-    return InvalidArgumentError("cross-validation needs at least two rooms (or flats), got " +
-                                std::to_string(folds.size()));
+    return InvalidArgumentError(
+        "cross-validation needs at least two rooms (or flats), got " +
+        std::to_string(folds.size()));
   }
   return folds;
 }
 
-std::vector<Fold> InnerFolds(const std::vector<int>& rooms, const std::vector<int>& group_of_room) {
+std::vector<Fold> InnerFolds(const std::vector<int>& rooms,
+                             const std::vector<int>& group_of_room) {
   return FoldsOver(rooms, group_of_room);
 }
 

@@ -15,13 +15,14 @@
 namespace roomcat::eval {
 
 enum class FoldScheme { kLeaveOneRoomOut, kLeaveOneFlatOut };
-const char* FoldSchemeName(FoldScheme s);                  // "room" | "flat"
+const char* FoldSchemeName(FoldScheme s);                   // "room" | "flat"
 Result<FoldScheme> ParseFoldScheme(std::string_view name);  // "room" | "flat"
 
 // The held-out unit of every room: its own index (room scheme) or its flat's
 // index among the distinct flat ids in first-seen order (flat scheme). Rooms
 // with an empty flat id are their own flat.
-std::vector<int> GroupsOf(const std::vector<std::string>& flat_ids, FoldScheme scheme);
+std::vector<int> GroupsOf(const std::vector<std::string>& flat_ids,
+                          FoldScheme scheme);
 
 struct Fold {
   int group = 0;           // the held-out group
@@ -35,7 +36,8 @@ Result<std::vector<Fold>> MakeFolds(const std::vector<int>& group_of_room);
 
 // The folds of `rooms` only (a training set), holding out one group at a
 // time among the groups present: the inner cross-validation of SPEC §10.
-std::vector<Fold> InnerFolds(const std::vector<int>& rooms, const std::vector<int>& group_of_room);
+std::vector<Fold> InnerFolds(const std::vector<int>& rooms,
+                             const std::vector<int>& group_of_room);
 
 }  // namespace roomcat::eval
 

@@ -17,7 +17,8 @@ namespace roomcat::eval {
 
 // The MAP answer of every room (no answer for an unavailable distribution).
 Result<ConfusionMatrix> Confusion(const std::vector<Distribution>& rooms,
-                                  const std::vector<CategoryId>& labels, int num_categories);
+                                  const std::vector<CategoryId>& labels,
+                                  int num_categories);
 
 struct WeightPoint {
   double w = 0;
@@ -35,23 +36,24 @@ struct FusionWeightOptions {
 };
 
 // Measures of the fused answers of `rooms` (indices) for every w on the grid.
-Result<std::vector<WeightPoint>> SweepWeights(const std::vector<Distribution>& laser,
-                                              const std::vector<Distribution>& vision,
-                                              const std::vector<CategoryId>& labels,
-                                              const std::vector<int>& rooms, int num_categories,
-                                              double step);
+Result<std::vector<WeightPoint>> SweepWeights(
+    const std::vector<Distribution>& laser,
+    const std::vector<Distribution>& vision,
+    const std::vector<CategoryId>& labels, const std::vector<int>& rooms,
+    int num_categories, double step);
 
 // The best point: highest Msr, then highest Acc, then the w nearest 0.5
 // (ties are common on small sets; the middle is the least committal).
 WeightPoint BestWeight(const std::vector<WeightPoint>& sweep);
 
-Result<std::vector<Distribution>> FuseAll(const std::vector<Distribution>& laser,
-                                          const std::vector<Distribution>& vision,
-                                          const std::vector<double>& weight_per_room);
+Result<std::vector<Distribution>> FuseAll(
+    const std::vector<Distribution>& laser,
+    const std::vector<Distribution>& vision,
+    const std::vector<double>& weight_per_room);
 
 struct InnerCvWeights {
-  std::vector<double> fold_weight;     // per outer fold
-  std::vector<double> room_weight;     // per room (its outer fold's w)
+  std::vector<double> fold_weight;  // per outer fold
+  std::vector<double> room_weight;  // per room (its outer fold's w)
   int64_t inner_folds_run = 0;
 };
 
@@ -61,11 +63,13 @@ struct InnerCvWeights {
 // fold), then w = BestWeight of the inner predictions. The outer test rooms
 // are never scored while w is chosen.
 Result<InnerCvWeights> ChooseWeightsByInnerCv(
-    const LaserData& laser, const VisionData& vision, const VisionNeighbours& nn,
-    const std::vector<int>& group_of_room, const std::vector<Fold>& folds,
-    const std::vector<double>& fold_temperature, categorize::DictionaryMethod method,
-    const categorize::TrainerOptions& options, const FusionWeightOptions& weights,
-    ThreadPool* pool, const std::function<void(int, int)>& progress = nullptr);
+    const LaserData& laser, const VisionData& vision,
+    const VisionNeighbours& nn, const std::vector<int>& group_of_room,
+    const std::vector<Fold>& folds, const std::vector<double>& fold_temperature,
+    categorize::DictionaryMethod method,
+    const categorize::TrainerOptions& options,
+    const FusionWeightOptions& weights, ThreadPool* pool,
+    const std::function<void(int, int)>& progress = nullptr);
 
 }  // namespace roomcat::eval
 

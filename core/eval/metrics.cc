@@ -11,12 +11,13 @@ ConfusionMatrix::ConfusionMatrix(int num_categories)
 
 Status ConfusionMatrix::Add(CategoryId truth, CategoryId predicted) {
   if (truth < 0 || truth >= k_) {
-    return InvalidArgumentError("true category " + std::to_string(truth) + " outside [0, " +
-                                std::to_string(k_) + ")");
+    return InvalidArgumentError("true category " + std::to_string(truth) +
+                                " outside [0, " + std::to_string(k_) + ")");
   }
   if (predicted < -1 || predicted >= k_) {
-    return InvalidArgumentError("predicted category " + std::to_string(predicted) +
-                                " outside [-1, " + std::to_string(k_) + ")");
+    return InvalidArgumentError("predicted category " +
+                                std::to_string(predicted) + " outside [-1, " +
+                                std::to_string(k_) + ")");
   }
   if (predicted < 0) {
     ++no_answer_[truth];
@@ -66,7 +67,8 @@ double ConfusionMatrix::NoAnswerPercent(CategoryId truth) const {
 }
 
 Result<Measures> MeasuresFromDiagonal(const std::vector<double>& diagonal) {
-  if (diagonal.empty()) return InvalidArgumentError("no diagonal entries to measure");
+  if (diagonal.empty())
+    return InvalidArgumentError("no diagonal entries to measure");
   Measures m;
   m.rows = static_cast<int>(diagonal.size());
   for (double d : diagonal) m.msr += d;
@@ -80,7 +82,8 @@ Result<Measures> MeasuresFromDiagonal(const std::vector<double>& diagonal) {
 }
 
 Result<Measures> ComputeMeasures(const ConfusionMatrix& m) {
-  if (m.total() == 0) return InvalidArgumentError("confusion matrix holds no test sample");
+  if (m.total() == 0)
+    return InvalidArgumentError("confusion matrix holds no test sample");
   std::vector<double> diagonal;
   for (int t = 0; t < m.num_categories(); ++t) {
     if (m.row_total(t) > 0) diagonal.push_back(m.Percent(t, t));

@@ -15,12 +15,14 @@
 namespace roomcat::eval {
 
 // Rows = true category, cells coloured and labelled with the row %.
-std::string ConfusionSvg(const ConfusionMatrix& m, const CategorySet& categories,
+std::string ConfusionSvg(const ConfusionMatrix& m,
+                         const CategorySet& categories,
                          const std::string& title);
 
 // Msr and Acc against w (0 = vision only, 1 = laser only); `marks` are
 // vertical lines at chosen weights (e.g. the best-on-test w).
-std::string WeightSweepSvg(const std::vector<WeightPoint>& sweep, const std::vector<double>& marks,
+std::string WeightSweepSvg(const std::vector<WeightPoint>& sweep,
+                           const std::vector<double>& marks,
                            const std::string& title);
 
 struct BoxSeries {
@@ -29,8 +31,8 @@ struct BoxSeries {
 };
 // One box per series: median, quartiles, whiskers at 1.5 IQR, outliers as
 // dots, the mean as a cross. Values on a 0..1 axis.
-std::string BoxPlotSvg(const std::vector<BoxSeries>& series, const std::string& title,
-                       const std::string& y_label);
+std::string BoxPlotSvg(const std::vector<BoxSeries>& series,
+                       const std::string& title, const std::string& y_label);
 
 }  // namespace roomcat::eval
 

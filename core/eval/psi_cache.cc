@@ -14,7 +14,8 @@
 namespace roomcat::eval {
 namespace {
 
-constexpr std::array<char, 8> kMagic = {'R', 'C', 'P', 'S', 'I', '\0', '\0', '\1'};
+constexpr std::array<char, 8> kMagic = {'R', 'C',  'P',  'S',
+                                        'I', '\0', '\0', '\1'};
 constexpr size_t kHeaderBytes = 16;
 constexpr size_t kRecordBytes = 28;
 
@@ -37,13 +38,15 @@ void EncodeRecord(const PairKey& k, double psi, unsigned char* out) {
   std::memcpy(&bits, &psi, sizeof bits);
   PutU64(out + 16, bits);
   const uint32_t crc = Crc(out, 24);
-  for (int i = 0; i < 4; ++i) out[24 + i] = static_cast<unsigned char>(crc >> (8 * i));
+  for (int i = 0; i < 4; ++i)
+    out[24 + i] = static_cast<unsigned char>(crc >> (8 * i));
 }
 
 // False when the record's checksum or value is bad.
 bool DecodeRecord(const unsigned char* in, PairKey* k, double* psi) {
   uint32_t crc = 0;
-  for (int i = 0; i < 4; ++i) crc |= static_cast<uint32_t>(in[24 + i]) << (8 * i);
+  for (int i = 0; i < 4; ++i)
+    crc |= static_cast<uint32_t>(in[24 + i]) << (8 * i);
   if (crc != Crc(in, 24)) return false;
   k->lo = GetU64(in);
   k->hi = GetU64(in + 8);
@@ -62,7 +65,8 @@ using File = std::unique_ptr<std::FILE, FileCloser>;
 }  // namespace
 
 Status PsiCacheOptions::Validate() const {
-  if (flush_every < 1) return InvalidArgumentError("psi_cache.flush_every must be >= 1");
+  if (flush_every < 1)
+    return InvalidArgumentError("psi_cache.flush_every must be >= 1");
   return Status::Ok();
 }
 
@@ -75,15 +79,19 @@ uint64_t Fingerprint(std::string_view text) {
   return h;
 }
 
-PairKey MakePairKey(uint64_t a, uint64_t b) { return a <= b ? PairKey{a, b} : PairKey{b, a}; }
+PairKey MakePairKey(uint64_t a, uint64_t b) {
+  return a <= b ? PairKey{a, b} : PairKey{b, a};
+}
 
 std::string PsiCacheFileName(uint64_t fingerprint) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "psi-%016llx.bin", static_cast<unsigned long long>(fingerprint));
+  std::snprintf(buf, sizeof buf, "psi-%016llx.bin",
+                static_cast<unsigned long long>(fingerprint));
   return buf;
 }
 
-Result<PsiRecords> LoadPsiCache(const std::filesystem::path& path, uint64_t fingerprint,
+Result<PsiRecords> LoadPsiCache(const std::filesystem::path& path,
+                                uint64_t fingerprint,
                                 PsiCacheLoadReport* report) {
   PsiCacheLoadReport local;
   PsiCacheLoadReport& rep = report ? *report : local;
@@ -92,18 +100,23 @@ Result<PsiRecords> LoadPsiCache(const std::filesystem::path& path, uint64_t fing
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return records;
   const auto size = std::filesystem::file_size(path, ec);
-  if (ec) return DataLossError("cannot stat ψ cache " + path.string() + ": " + ec.message());
+  if (ec)
+    return DataLossError("cannot stat ψ cache " + path.string() + ": " +
+                         ec.message());
   File f(std::fopen(path.c_str(), "rb"));
   if (!f) return DataLossError("cannot open ψ cache " + path.string());
   unsigned char header[kHeaderBytes];
   size_t good = 0;
-  if (size >= kHeaderBytes && std::fread(header, 1, kHeaderBytes, f.get()) == kHeaderBytes) {
+  if (size >= kHeaderBytes &&
+      std::fread(header, 1, kHeaderBytes, f.get()) == kHeaderBytes) {
     if (std::memcmp(header, kMagic.data(), kMagic.size()) != 0) {
-      return DataLossError(path.string() + " is not a roomcat ψ cache (bad magic)");
+      return DataLossError(path.string() +
+                           " is not a roomcat ψ cache (bad magic)");
     }
     if (GetU64(header + 8) != fingerprint) {
-      return FailedPreconditionError(path.string() +
-                                     " holds ψ of other matching options (fingerprint mismatch)");
+      return FailedPreconditionError(
+          path.string() +
+          " holds ψ of other matching options (fingerprint mismatch)");
     }
     good = kHeaderBytes;
     unsigned char rec[kRecordBytes];
@@ -118,23 +131,28 @@ Result<PsiRecords> LoadPsiCache(const std::filesystem::path& path, uint64_t fing
   }
   f.reset();
   if (good < size) {
-    // A torn or corrupt tail (or a header cut short): drop it, it is recomputed.
+    // A torn or corrupt tail (or a header cut short): drop it, it is
+    // recomputed.
     rep.dropped_bytes = static_cast<int64_t>(size - good);
     std::filesystem::resize_file(path, good, ec);
-    if (ec) return DataLossError("cannot truncate ψ cache " + path.string() + ": " + ec.message());
+    if (ec)
+      return DataLossError("cannot truncate ψ cache " + path.string() + ": " +
+                           ec.message());
   }
   return records;
 }
 
-Result<std::vector<double>> PsiMatrix(const std::vector<uint64_t>& hashes, const PsiFn& psi,
-                                      const std::filesystem::path& path, uint64_t fingerprint,
-                                      const PsiCacheOptions& options, ThreadPool* pool,
-                                      const PsiProgress& progress, PsiMatrixReport* report) {
+Result<std::vector<double>> PsiMatrix(
+    const std::vector<uint64_t>& hashes, const PsiFn& psi,
+    const std::filesystem::path& path, uint64_t fingerprint,
+    const PsiCacheOptions& options, ThreadPool* pool,
+    const PsiProgress& progress, PsiMatrixReport* report) {
   RC_RETURN_IF_ERROR(options.Validate());
   PsiMatrixReport local;
   PsiMatrixReport& rep = report ? *report : local;
   rep = {};
-  RC_ASSIGN_OR_RETURN(PsiRecords records, LoadPsiCache(path, fingerprint, &rep.load));
+  RC_ASSIGN_OR_RETURN(PsiRecords records,
+                      LoadPsiCache(path, fingerprint, &rep.load));
 
   const int n = static_cast<int>(hashes.size());
   // One representative (i, j) per distinct key still missing.
@@ -157,8 +175,10 @@ Result<std::vector<double>> PsiMatrix(const std::vector<uint64_t>& hashes, const
   }
 
   if (!todo.empty()) {
-    const bool fresh = !std::filesystem::exists(path) || std::filesystem::file_size(path) == 0;
-    if (!path.parent_path().empty()) std::filesystem::create_directories(path.parent_path());
+    const bool fresh =
+        !std::filesystem::exists(path) || std::filesystem::file_size(path) == 0;
+    if (!path.parent_path().empty())
+      std::filesystem::create_directories(path.parent_path());
     File out(std::fopen(path.c_str(), "ab"));
     if (!out) return InternalError("cannot append to ψ cache " + path.string());
     if (fresh) {
@@ -180,7 +200,8 @@ Result<std::vector<double>> PsiMatrix(const std::vector<uint64_t>& hashes, const
         std::lock_guard<std::mutex> lock(mutex);
         if (!first_error.ok()) return;
       }
-      const size_t begin = g * group, end = std::min(todo.size(), begin + group);
+      const size_t begin = g * group,
+                   end = std::min(todo.size(), begin + group);
       std::vector<unsigned char> bytes((end - begin) * kRecordBytes);
       std::vector<std::pair<PairKey, double>> values;
       for (size_t t = begin; t < end; ++t) {
@@ -192,8 +213,8 @@ Result<std::vector<double>> PsiMatrix(const std::vector<uint64_t>& hashes, const
         if (!s.ok()) {
           std::lock_guard<std::mutex> lock(mutex);
           if (first_error.ok()) {
-            first_error = s.WithContext("ψ of elements " + std::to_string(i) + " and " +
-                                        std::to_string(j));
+            first_error = s.WithContext("ψ of elements " + std::to_string(i) +
+                                        " and " + std::to_string(j));
           }
           return;
         }
@@ -202,9 +223,11 @@ Result<std::vector<double>> PsiMatrix(const std::vector<uint64_t>& hashes, const
         values.emplace_back(k, *v);
       }
       std::lock_guard<std::mutex> lock(mutex);
-      if (std::fwrite(bytes.data(), 1, bytes.size(), out.get()) != bytes.size() ||
+      if (std::fwrite(bytes.data(), 1, bytes.size(), out.get()) !=
+              bytes.size() ||
           std::fflush(out.get()) != 0) {
-        if (first_error.ok()) first_error = InternalError("cannot append to " + path.string());
+        if (first_error.ok())
+          first_error = InternalError("cannot append to " + path.string());
         return;
       }
       for (auto& [k, v] : values) records[k] = v;

@@ -27,19 +27,20 @@
 namespace roomcat::eval {
 
 struct PsiCacheOptions {
-  int flush_every = 32;  // records per write + flush (smaller: less lost on a kill)
+  int flush_every =
+      32;  // records per write + flush (smaller: less lost on a kill)
   Status Validate() const;
 };
 
 struct PsiCacheLoadReport {
-  int64_t records = 0;          // valid records read
-  int64_t dropped_bytes = 0;    // torn or corrupt tail cut off
+  int64_t records = 0;        // valid records read
+  int64_t dropped_bytes = 0;  // torn or corrupt tail cut off
 };
 
 struct PsiMatrixReport {
-  int64_t pairs = 0;     // distinct pairs the matrix needed (incl. diagonal)
-  int64_t from_file = 0; // of which already in the file
-  int64_t computed = 0;  // computed now (and appended)
+  int64_t pairs = 0;      // distinct pairs the matrix needed (incl. diagonal)
+  int64_t from_file = 0;  // of which already in the file
+  int64_t computed = 0;   // computed now (and appended)
   PsiCacheLoadReport load;
 };
 
@@ -48,10 +49,14 @@ uint64_t Fingerprint(std::string_view text);
 
 struct PairKey {
   uint64_t lo = 0, hi = 0;  // content hashes, lo <= hi
-  friend bool operator==(const PairKey& a, const PairKey& b) { return a.lo == b.lo && a.hi == b.hi; }
+  friend bool operator==(const PairKey& a, const PairKey& b) {
+    return a.lo == b.lo && a.hi == b.hi;
+  }
 };
 struct PairKeyHash {
-  size_t operator()(const PairKey& k) const { return k.lo * 0x9E3779B97F4A7C15ull ^ k.hi; }
+  size_t operator()(const PairKey& k) const {
+    return k.lo * 0x9E3779B97F4A7C15ull ^ k.hi;
+  }
 };
 PairKey MakePairKey(uint64_t a, uint64_t b);
 using PsiRecords = std::unordered_map<PairKey, double, PairKeyHash>;
@@ -60,8 +65,9 @@ using PsiRecords = std::unordered_map<PairKey, double, PairKeyHash>;
 // FAILED_PRECONDITION when the file belongs to another fingerprint (its
 // name should differ; see PsiCacheFileName); DATA_LOSS when the header is
 // unreadable garbage. Cuts a torn tail off the file (the file shrinks).
-Result<PsiRecords> LoadPsiCache(
-    const std::filesystem::path& path, uint64_t fingerprint, PsiCacheLoadReport* report);
+Result<PsiRecords> LoadPsiCache(const std::filesystem::path& path,
+                                uint64_t fingerprint,
+                                PsiCacheLoadReport* report);
 
 // "psi-<fingerprint hex>.bin": different ψ definitions never share a file.
 std::string PsiCacheFileName(uint64_t fingerprint);
@@ -75,11 +81,11 @@ using PsiProgress = std::function<void(int64_t, int64_t)>;
 // elements with the given content hashes: pairs found in `path` are read,
 // the others computed on `pool` (null: calling thread) and appended.
 // Equal hashes are one graph (ψ computed once).
-Result<std::vector<double>> PsiMatrix(const std::vector<uint64_t>& hashes, const PsiFn& psi,
-                                      const std::filesystem::path& path, uint64_t fingerprint,
-                                      const PsiCacheOptions& options, ThreadPool* pool,
-                                      const PsiProgress& progress = nullptr,
-                                      PsiMatrixReport* report = nullptr);
+Result<std::vector<double>> PsiMatrix(
+    const std::vector<uint64_t>& hashes, const PsiFn& psi,
+    const std::filesystem::path& path, uint64_t fingerprint,
+    const PsiCacheOptions& options, ThreadPool* pool,
+    const PsiProgress& progress = nullptr, PsiMatrixReport* report = nullptr);
 
 }  // namespace roomcat::eval
 

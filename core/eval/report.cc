@@ -15,7 +15,8 @@ std::string Fmt(double v) {
 
 }  // namespace
 
-std::string ConfusionMarkdown(const ConfusionMatrix& m, const CategorySet& categories) {
+std::string ConfusionMarkdown(const ConfusionMatrix& m,
+                              const CategorySet& categories) {
   const int k = m.num_categories();
   const bool none = m.has_no_answers();
   std::ostringstream s;
@@ -38,21 +39,27 @@ std::string ConfusionMarkdown(const ConfusionMatrix& m, const CategorySet& categ
 }
 
 std::string MeasuresLine(const Measures& m) {
-  return "Msr " + Fmt(m.msr) + " %, Acc " + Fmt(m.acc) + " %, Std " + Fmt(m.std) + " %";
+  return "Msr " + Fmt(m.msr) + " %, Acc " + Fmt(m.acc) + " %, Std " +
+         Fmt(m.std) + " %";
 }
 
-std::string MeasuresTable(const std::string& first_column, const std::vector<MeasuresRow>& rows) {
+std::string MeasuresTable(const std::string& first_column,
+                          const std::vector<MeasuresRow>& rows) {
   std::ostringstream s;
-  s << "| " << first_column << " | Msr | Acc | Std | note |\n|---|---|---|---|---|\n";
+  s << "| " << first_column
+    << " | Msr | Acc | Std | note |\n|---|---|---|---|---|\n";
   for (const auto& r : rows) {
-    s << "| " << r.name << " | " << Fmt(r.measures.msr) << " | " << Fmt(r.measures.acc) << " | "
-      << Fmt(r.measures.std) << " | " << r.note << " |\n";
+    s << "| " << r.name << " | " << Fmt(r.measures.msr) << " | "
+      << Fmt(r.measures.acc) << " | " << Fmt(r.measures.std) << " | " << r.note
+      << " |\n";
   }
   return s.str();
 }
 
-Status WriteTextFile(const std::filesystem::path& path, const std::string& text) {
-  if (!path.parent_path().empty()) std::filesystem::create_directories(path.parent_path());
+Status WriteTextFile(const std::filesystem::path& path,
+                     const std::string& text) {
+  if (!path.parent_path().empty())
+    std::filesystem::create_directories(path.parent_path());
   std::ofstream out(path, std::ios::trunc);
   out << text;
   out.flush();

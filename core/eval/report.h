@@ -14,7 +14,8 @@
 
 namespace roomcat::eval {
 
-std::string ConfusionMarkdown(const ConfusionMatrix& m, const CategorySet& categories);
+std::string ConfusionMarkdown(const ConfusionMatrix& m,
+                              const CategorySet& categories);
 // "Msr 61.59 %, Acc 53.66 %, Std 23.50 %".
 std::string MeasuresLine(const Measures& m);
 
@@ -23,9 +24,11 @@ struct MeasuresRow {
   Measures measures;
   std::string note;
 };
-std::string MeasuresTable(const std::string& first_column, const std::vector<MeasuresRow>& rows);
+std::string MeasuresTable(const std::string& first_column,
+                          const std::vector<MeasuresRow>& rows);
 
-Status WriteTextFile(const std::filesystem::path& path, const std::string& text);
+Status WriteTextFile(const std::filesystem::path& path,
+                     const std::string& text);
 
 }  // namespace roomcat::eval
 

@@ -61,14 +61,17 @@ TEST(LaserCvTest, LeaveOneFlatOutNeverSeesTheHeldOutFlat) {
   PoisonedLaser w;
   auto folds = MakeFolds(GroupsOf(w.flats, FoldScheme::kLeaveOneFlatOut));
   ASSERT_TRUE(folds.ok());
-  for (DictionaryMethod m : {DictionaryMethod::kGreedy, DictionaryMethod::kAffinityPropagation,
-                             DictionaryMethod::kMcabe}) {
-    auto run = LaserCrossValidate(w.data, *folds, m, categorize::TrainerOptions{}, nullptr);
+  for (DictionaryMethod m :
+       {DictionaryMethod::kGreedy, DictionaryMethod::kAffinityPropagation,
+        DictionaryMethod::kMcabe}) {
+    auto run = LaserCrossValidate(w.data, *folds, m,
+                                  categorize::TrainerOptions{}, nullptr);
     ASSERT_TRUE(run.ok()) << run.status().ToString();
     for (int r = 0; r < w.rooms; ++r) {
       ASSERT_TRUE(run->rooms[r].available);
       // Any ψ = 1 reaching the vote would tilt it: uniform means no leak.
-      EXPECT_TRUE(IsUniform(run->rooms[r])) << categorize::DictionaryMethodName(m) << " room " << r;
+      EXPECT_TRUE(IsUniform(run->rooms[r]))
+          << categorize::DictionaryMethodName(m) << " room " << r;
       EXPECT_NEAR(Sum(run->rooms[r]), 1.0, 1e-12);
     }
   }
@@ -80,20 +83,24 @@ TEST(LaserCvTest, LeaveOneRoomOutUsesTheTwinButNotTheRoomItself) {
   // under leave-one-room-out the vote must again be uniform.
   std::vector<double> m(w.rooms * w.rooms, 0.2);
   for (int a = 0; a < w.rooms; ++a) m[a * w.rooms + a] = 1.0;
-  auto self_only = std::move(learning::DenseAffinityProvider::Create(w.rooms, m)).value();
+  auto self_only =
+      std::move(learning::DenseAffinityProvider::Create(w.rooms, m)).value();
   LaserData data = w.data;
   data.psi = self_only.get();
   auto folds = MakeFolds(GroupsOf(w.flats, FoldScheme::kLeaveOneRoomOut));
   ASSERT_TRUE(folds.ok());
-  auto run = LaserCrossValidate(data, *folds, DictionaryMethod::kGreedy, {}, nullptr);
+  auto run =
+      LaserCrossValidate(data, *folds, DictionaryMethod::kGreedy, {}, nullptr);
   ASSERT_TRUE(run.ok());
   for (int r = 0; r < w.rooms; ++r) EXPECT_TRUE(IsUniform(run->rooms[r])) << r;
 
   // With twins (ψ = 1 to the other room of the flat) leave-one-room-out
   // recognises every room: the correlated-flat effect the flat scheme removes.
-  auto twin = LaserCrossValidate(w.data, *folds, DictionaryMethod::kGreedy, {}, nullptr);
+  auto twin = LaserCrossValidate(w.data, *folds, DictionaryMethod::kGreedy, {},
+                                 nullptr);
   ASSERT_TRUE(twin.ok());
-  for (int r = 0; r < w.rooms; ++r) EXPECT_EQ(twin->rooms[r].Map(), w.labels[r]) << r;
+  for (int r = 0; r < w.rooms; ++r)
+    EXPECT_EQ(twin->rooms[r].Map(), w.labels[r]) << r;
 }
 
 TEST(LaserCvTest, IsDeterministicUnderSeedWithAndWithoutThreads) {
@@ -103,7 +110,8 @@ TEST(LaserCvTest, IsDeterministicUnderSeedWithAndWithoutThreads) {
   std::uniform_real_distribution<double> u(0, 1);
   std::vector<double> m(n * n);
   for (int a = 0; a < n; ++a) {
-    for (int b = a; b < n; ++b) m[a * n + b] = m[b * n + a] = a == b ? 1.0 : u(rng);
+    for (int b = a; b < n; ++b)
+      m[a * n + b] = m[b * n + a] = a == b ? 1.0 : u(rng);
   }
   auto psi = std::move(learning::DenseAffinityProvider::Create(n, m)).value();
   LaserData data;
@@ -113,13 +121,16 @@ TEST(LaserCvTest, IsDeterministicUnderSeedWithAndWithoutThreads) {
     data.room_label.push_back(r % k);
     flats.push_back(std::to_string(r));
   }
-  for (int g = 0; g < n; ++g) data.graph_room.push_back(g / 2);  // two LMVGs per room
+  for (int g = 0; g < n; ++g)
+    data.graph_room.push_back(g / 2);  // two LMVGs per room
   data.psi = psi.get();
   auto folds = MakeFolds(GroupsOf(flats, FoldScheme::kLeaveOneRoomOut));
   ASSERT_TRUE(folds.ok());
   ThreadPool pool({.num_threads = 1});
-  auto a = LaserCrossValidate(data, *folds, DictionaryMethod::kMcabe, {}, nullptr);
-  auto b = LaserCrossValidate(data, *folds, DictionaryMethod::kMcabe, {}, &pool);
+  auto a =
+      LaserCrossValidate(data, *folds, DictionaryMethod::kMcabe, {}, nullptr);
+  auto b =
+      LaserCrossValidate(data, *folds, DictionaryMethod::kMcabe, {}, &pool);
   ASSERT_TRUE(a.ok() && b.ok());
   for (size_t r = 0; r < a->rooms.size(); ++r) {
     EXPECT_EQ(a->rooms[r].p, b->rooms[r].p) << r;
@@ -129,8 +140,8 @@ TEST(LaserCvTest, IsDeterministicUnderSeedWithAndWithoutThreads) {
 
 // Vision parts: random features; each room's parts also have an exact copy
 // inside the room (distance 0) — the poison a leak would find.
-VisionData RandomVision(int rooms, int images_per_room, int parts_per_image, int k,
-                        uint64_t seed) {
+VisionData RandomVision(int rooms, int images_per_room, int parts_per_image,
+                        int k, uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<float> g(0, 1);
   VisionData d;
@@ -174,11 +185,14 @@ TEST(VisionCvTest, NeighboursMatchBruteForceAndExcludeOwnAndHeldOutGroups) {
         float best = -std::numeric_limits<float>::infinity();
         for (int j = 0; j < nn->num_parts(); ++j) {
           const int gj = groups[d.part_room[j]];
-          if (gj == gi || gj == excluded || d.room_label[d.part_room[j]] != c) continue;
+          if (gj == gi || gj == excluded || d.room_label[d.part_room[j]] != c)
+            continue;
           best = std::max(best, -(d.parts.row(i) - d.parts.row(j)).norm());
         }
-        EXPECT_NEAR(nn->Best(i, c, excluded), best, 1e-4) << i << " " << c << " " << excluded;
-        EXPECT_LT(nn->Best(i, c, excluded), -1e-3);  // never the poison copy (distance 0)
+        EXPECT_NEAR(nn->Best(i, c, excluded), best, 1e-4)
+            << i << " " << c << " " << excluded;
+        EXPECT_LT(nn->Best(i, c, excluded),
+                  -1e-3);  // never the poison copy (distance 0)
       }
     }
   }
@@ -210,7 +224,8 @@ TEST(FusionEvalTest, WeightZeroIsVisionAndOneIsLaser) {
   std::vector<CategoryId> labels;
   std::vector<int> rooms;
   for (int r = 0; r < n; ++r) {
-    Distribution l{{u(rng), u(rng), u(rng)}, true}, v{{u(rng), u(rng), u(rng)}, true};
+    Distribution l{{u(rng), u(rng), u(rng)}, true},
+        v{{u(rng), u(rng), u(rng)}, true};
     for (auto* d : {&l, &v}) {
       const double s = d->p[0] + d->p[1] + d->p[2];
       for (double& p : d->p) p /= s;
@@ -240,7 +255,8 @@ TEST(FusionEvalTest, InnerCvWeightIgnoresTheOuterTestRoom) {
   PoisonedLaser w;
   VisionData v = RandomVision(w.rooms, 2, 3, w.k, 9);
   v.room_label = w.labels;
-  const std::vector<int> groups = GroupsOf(w.flats, FoldScheme::kLeaveOneRoomOut);
+  const std::vector<int> groups =
+      GroupsOf(w.flats, FoldScheme::kLeaveOneRoomOut);
   auto folds = MakeFolds(groups);
   ASSERT_TRUE(folds.ok());
   auto weights_for = [&](const LaserData& ld, const VisionData& vd) {
@@ -248,8 +264,9 @@ TEST(FusionEvalTest, InnerCvWeightIgnoresTheOuterTestRoom) {
     EXPECT_TRUE(nn.ok());
     auto run = VisionCrossValidate(vd, *nn, groups, *folds, nullptr);
     EXPECT_TRUE(run.ok());
-    auto inner = ChooseWeightsByInnerCv(ld, vd, *nn, groups, *folds, run->temperature,
-                                        DictionaryMethod::kGreedy, {}, {.step = 0.05}, nullptr);
+    auto inner = ChooseWeightsByInnerCv(
+        ld, vd, *nn, groups, *folds, run->temperature,
+        DictionaryMethod::kGreedy, {}, {.step = 0.05}, nullptr);
     EXPECT_TRUE(inner.ok()) << inner.status().ToString();
     return inner->fold_weight;
   };
@@ -259,10 +276,12 @@ TEST(FusionEvalTest, InnerCvWeightIgnoresTheOuterTestRoom) {
   for (int a = 0; a < w.rooms; ++a) {
     for (int b = 0; b < w.rooms; ++b) {
       const bool twins = a / 2 == b / 2;
-      m[a * w.rooms + b] = (a == 0 || b == 0) ? (a == b ? 1.0 : 0.9) : (twins ? 1.0 : 0.2);
+      m[a * w.rooms + b] =
+          (a == 0 || b == 0) ? (a == b ? 1.0 : 0.9) : (twins ? 1.0 : 0.2);
     }
   }
-  auto poisoned = std::move(learning::DenseAffinityProvider::Create(w.rooms, m)).value();
+  auto poisoned =
+      std::move(learning::DenseAffinityProvider::Create(w.rooms, m)).value();
   LaserData ld = w.data;
   ld.psi = poisoned.get();
   VisionData vd = v;

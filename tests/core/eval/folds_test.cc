@@ -25,20 +25,23 @@ TEST(FoldsTest, LeaveOneRoomOutTestsEveryRoomOnceAndNeverTrainsOnIt) {
 }
 
 TEST(FoldsTest, LeaveOneFlatOutKeepsAFlatOnOneSide) {
-  const std::vector<int> groups = GroupsOf(kFlats, FoldScheme::kLeaveOneFlatOut);
+  const std::vector<int> groups =
+      GroupsOf(kFlats, FoldScheme::kLeaveOneFlatOut);
   auto folds = MakeFolds(groups);
   ASSERT_TRUE(folds.ok());
   ASSERT_EQ(folds->size(), 4u);  // a, b, c and the flat-less room
   for (const Fold& f : *folds) {
     for (int t : f.test) {
-      for (int r : f.train) EXPECT_TRUE(kFlats[t].empty() || kFlats[r] != kFlats[t]);
+      for (int r : f.train)
+        EXPECT_TRUE(kFlats[t].empty() || kFlats[r] != kFlats[t]);
     }
   }
   EXPECT_EQ((*folds)[2].test, (std::vector<int>{3, 4, 5}));
 }
 
 TEST(FoldsTest, InnerFoldsCoverOnlyTheTrainingRooms) {
-  const std::vector<int> groups = GroupsOf(kFlats, FoldScheme::kLeaveOneFlatOut);
+  const std::vector<int> groups =
+      GroupsOf(kFlats, FoldScheme::kLeaveOneFlatOut);
   const std::vector<Fold> inner = InnerFolds({0, 1, 3, 4, 5}, groups);
   ASSERT_EQ(inner.size(), 2u);
   for (const Fold& f : inner) {
@@ -48,7 +51,8 @@ TEST(FoldsTest, InnerFoldsCoverOnlyTheTrainingRooms) {
 }
 
 TEST(FoldsTest, RefusesASingleGroup) {
-  EXPECT_FALSE(MakeFolds(GroupsOf({"x", "x"}, FoldScheme::kLeaveOneFlatOut)).ok());
+  EXPECT_FALSE(
+      MakeFolds(GroupsOf({"x", "x"}, FoldScheme::kLeaveOneFlatOut)).ok());
   EXPECT_FALSE(ParseFoldScheme("rooms").ok());
   EXPECT_EQ(*ParseFoldScheme("flat"), FoldScheme::kLeaveOneFlatOut);
 }

@@ -8,11 +8,13 @@
 namespace roomcat::eval {
 namespace {
 
-// Paper Table 3 (MCABE) as room counts: 21 LR, 6 CO, 35 BA, 21 KI, 28 BE, 12 WC.
+// Paper Table 3 (MCABE) as room counts: 21 LR, 6 CO, 35 BA, 21 KI, 28 BE, 12
+// WC.
 ConfusionMatrix PaperMcabe() {
   ConfusionMatrix m(6);
-  const int rows[6][6] = {{11, 5, 0, 3, 2, 0}, {0, 5, 1, 0, 0, 0},  {0, 2, 11, 3, 6, 13},
-                          {0, 4, 1, 9, 5, 2},  {2, 4, 1, 2, 19, 0}, {0, 0, 1, 0, 0, 11}};
+  const int rows[6][6] = {{11, 5, 0, 3, 2, 0},  {0, 5, 1, 0, 0, 0},
+                          {0, 2, 11, 3, 6, 13}, {0, 4, 1, 9, 5, 2},
+                          {2, 4, 1, 2, 19, 0},  {0, 0, 1, 0, 0, 11}};
   for (int t = 0; t < 6; ++t) {
     for (int p = 0; p < 6; ++p) {
       for (int n = 0; n < rows[t][p]; ++n) EXPECT_TRUE(m.Add(t, p).ok());
@@ -43,8 +45,8 @@ TEST(MetricsTest, LeavesEmptyRowsOutAndCountsNoAnswerAsWrong) {
   auto ms = ComputeMeasures(m);
   ASSERT_TRUE(ms.ok());
   EXPECT_EQ(ms->rows, 2);
-  EXPECT_DOUBLE_EQ(ms->msr, 75.0);               // (50 + 100) / 2
-  EXPECT_NEAR(ms->acc, 200.0 / 3.0, 1e-12);      // 2 of 3 correct
+  EXPECT_DOUBLE_EQ(ms->msr, 75.0);                // (50 + 100) / 2
+  EXPECT_NEAR(ms->acc, 200.0 / 3.0, 1e-12);       // 2 of 3 correct
   EXPECT_NEAR(ms->std, std::sqrt(1250.0), 1e-9);  // sample std of {50, 100}
   EXPECT_DOUBLE_EQ(m.NoAnswerPercent(0), 50.0);
   EXPECT_TRUE(m.has_no_answers());

@@ -10,7 +10,8 @@
 namespace roomcat::eval {
 namespace {
 
-// A ψ that depends only on the two hashes (so equal across runs) and counts calls.
+// A ψ that depends only on the two hashes (so equal across runs) and counts
+// calls.
 struct FakePsi {
   std::vector<uint64_t> hashes;
   std::atomic<int> calls{0};
@@ -35,23 +36,28 @@ TEST(PsiCacheTest, ComputesEveryPairOnceAndReadsThemBackNextTime) {
   psi.hashes = {11, 22, 33, 44, 55};
   ThreadPool pool({.num_threads = 1});
   PsiMatrixReport rep;
-  auto m = PsiMatrix(psi.hashes, psi.Fn(), path, kFp, {.flush_every = 2}, &pool, nullptr, &rep);
+  auto m = PsiMatrix(psi.hashes, psi.Fn(), path, kFp, {.flush_every = 2}, &pool,
+                     nullptr, &rep);
   ASSERT_TRUE(m.ok()) << m.status().ToString();
   EXPECT_EQ(rep.pairs, 15);  // 5·6/2 with the diagonal
   EXPECT_EQ(rep.computed, 15);
   EXPECT_EQ(psi.calls.load(), 15);
   for (int i = 0; i < 5; ++i) {
-    for (int j = 0; j < 5; ++j) EXPECT_DOUBLE_EQ((*m)[i * 5 + j], psi.Value(i, j));
+    for (int j = 0; j < 5; ++j)
+      EXPECT_DOUBLE_EQ((*m)[i * 5 + j], psi.Value(i, j));
   }
-  // Second run, graphs in another order plus a new one: only the new pairs are computed.
+  // Second run, graphs in another order plus a new one: only the new pairs are
+  // computed.
   FakePsi again;
   again.hashes = {55, 33, 11, 22, 44, 66};
-  auto m2 = PsiMatrix(again.hashes, again.Fn(), path, kFp, {}, nullptr, nullptr, &rep);
+  auto m2 = PsiMatrix(again.hashes, again.Fn(), path, kFp, {}, nullptr, nullptr,
+                      &rep);
   ASSERT_TRUE(m2.ok());
   EXPECT_EQ(rep.from_file, 15);
   EXPECT_EQ(again.calls.load(), 6);
   for (int i = 0; i < 6; ++i) {
-    for (int j = 0; j < 6; ++j) EXPECT_DOUBLE_EQ((*m2)[i * 6 + j], again.Value(i, j));
+    for (int j = 0; j < 6; ++j)
+      EXPECT_DOUBLE_EQ((*m2)[i * 6 + j], again.Value(i, j));
   }
 }
 
@@ -60,7 +66,9 @@ TEST(PsiCacheTest, SurvivesATruncatedFileAndRecomputesOnlyTheLostTail) {
   const auto path = dir.path() / "psi.bin";
   FakePsi psi;
   psi.hashes = {1, 2, 3, 4, 5, 6};
-  ASSERT_TRUE(PsiMatrix(psi.hashes, psi.Fn(), path, kFp, {.flush_every = 1}, nullptr).ok());
+  ASSERT_TRUE(
+      PsiMatrix(psi.hashes, psi.Fn(), path, kFp, {.flush_every = 1}, nullptr)
+          .ok());
   const auto full = std::filesystem::file_size(path);
   ASSERT_EQ(full, 16u + 21u * 28u);
   // Cut mid-record: 7 whole records and half of the 8th survive.
@@ -70,17 +78,20 @@ TEST(PsiCacheTest, SurvivesATruncatedFileAndRecomputesOnlyTheLostTail) {
   ASSERT_TRUE(records.ok());
   EXPECT_EQ(load.records, 7);
   EXPECT_EQ(load.dropped_bytes, 13);
-  EXPECT_EQ(std::filesystem::file_size(path), 16u + 7u * 28u);  // torn tail cut off
+  EXPECT_EQ(std::filesystem::file_size(path),
+            16u + 7u * 28u);  // torn tail cut off
 
   FakePsi again;
   again.hashes = psi.hashes;
   PsiMatrixReport rep;
-  auto m = PsiMatrix(again.hashes, again.Fn(), path, kFp, {}, nullptr, nullptr, &rep);
+  auto m = PsiMatrix(again.hashes, again.Fn(), path, kFp, {}, nullptr, nullptr,
+                     &rep);
   ASSERT_TRUE(m.ok());
   EXPECT_EQ(rep.from_file, 7);
   EXPECT_EQ(again.calls.load(), 21 - 7);
   for (int i = 0; i < 6; ++i) {
-    for (int j = 0; j < 6; ++j) EXPECT_DOUBLE_EQ((*m)[i * 6 + j], again.Value(i, j));
+    for (int j = 0; j < 6; ++j)
+      EXPECT_DOUBLE_EQ((*m)[i * 6 + j], again.Value(i, j));
   }
   EXPECT_EQ(std::filesystem::file_size(path), full);
 }
@@ -100,12 +111,14 @@ TEST(PsiCacheTest, ACorruptRecordIsNeverTrusted) {
   FakePsi again;
   again.hashes = psi.hashes;
   PsiMatrixReport rep;
-  auto m = PsiMatrix(again.hashes, again.Fn(), path, kFp, {}, nullptr, nullptr, &rep);
+  auto m = PsiMatrix(again.hashes, again.Fn(), path, kFp, {}, nullptr, nullptr,
+                     &rep);
   ASSERT_TRUE(m.ok());
   EXPECT_EQ(rep.load.records, 2);
   EXPECT_EQ(again.calls.load(), 4);
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) EXPECT_DOUBLE_EQ((*m)[i * 3 + j], again.Value(i, j));
+    for (int j = 0; j < 3; ++j)
+      EXPECT_DOUBLE_EQ((*m)[i * 3 + j], again.Value(i, j));
   }
 }
 
@@ -123,8 +136,9 @@ TEST(PsiCacheTest, RefusesAFileOfOtherMatchingOptions) {
 
 TEST(PsiCacheTest, ReportsAFailingPsiNamingThePair) {
   testing::TempDir dir;
-  auto m = PsiMatrix({1, 2}, [](int, int) -> Result<double> { return InternalError("boom"); },
-                     dir.path() / "psi.bin", kFp, {}, nullptr);
+  auto m = PsiMatrix(
+      {1, 2}, [](int, int) -> Result<double> { return InternalError("boom"); },
+      dir.path() / "psi.bin", kFp, {}, nullptr);
   ASSERT_FALSE(m.ok());
   EXPECT_NE(m.status().ToString().find("boom"), std::string::npos);
 }
