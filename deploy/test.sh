@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The test command of the README: installs dependencies if missing, builds
-# roomcat (tests and benchmark programs) in build/, runs the whole suite.
+# roomcat (tests and benchmark programs) in build/, runs the whole suite and
+# the fleet fault test.
 # Tests that need ../shared/data skip with a message when it is absent.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -9,3 +10,8 @@ bash deploy/build.sh -DROOMCAT_BUILD_TESTS=ON -DROOMCAT_BUILD_BENCHMARKS=ON
 
 echo "[test] running the test suite ..."
 ctest --test-dir build --output-on-failure -j"$(nproc 2>/dev/null || echo 2)" --timeout 900
+
+# The fleet on loopback: a registry and two following replicas as separate
+# processes, kill -9 faults (about 1.5 minutes; deploy/fleet-test.sh).
+echo "[test] fleet on loopback (registry + 2 replicas, kill -9 faults) ..."
+bash deploy/fleet-test.sh

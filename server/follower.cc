@@ -226,6 +226,10 @@ Result<int> Follower::ForwardPending() {
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.forwarded;
   }
+  if (done > 0) {
+    Logger("server")->info("forwarded {} training session(s) to {}", done,
+                           options_.upstream_address());
+  }
   return done;
 }
 
