@@ -205,5 +205,36 @@ TEST(TrainingStoreTest, SessionsNeedIdAndCategory) {
   EXPECT_EQ(s.training->PutSession(info, {}).code(), StatusCode::kInvalidArgument);
 }
 
+TEST(TrainingStoreTest, ForwardingIsRememberedAcrossRestartsAndUnknownSessionsAreRefused) {
+  TempDir dir;
+  {
+    Store s(dir / "r.db");
+    for (const char* id : {"s1", "s2", "s3"}) {
+      v1::TrainingSessionInfo info;
+      info.set_session_id(id);
+      info.set_category("kitchen");
+      info.set_received_unix_ms(id[1]);
+      ASSERT_TRUE(s.training->PutSession(info, {}, std::string("recorded-") + id).ok());
+    }
+    auto pending = s.training->LoadUnforwarded(2);
+    ASSERT_TRUE(pending.ok()) << pending.status().ToString();
+    ASSERT_EQ(pending->size(), 2u);  // the limit holds, oldest first
+    EXPECT_EQ((*pending)[0].first, "s1");
+    EXPECT_EQ((*pending)[0].second, "recorded-s1");
+    ASSERT_TRUE(s.training->MarkForwarded("s1", 1000).ok());
+    ASSERT_TRUE(s.training->MarkForwarded("s1", 2000).ok());  // idempotent
+    const Status unknown = s.training->MarkForwarded("nope", 1000);
+    EXPECT_EQ(unknown.code(), StatusCode::kNotFound);
+    EXPECT_NE(unknown.message().find("nope"), std::string::npos);
+  }
+  Store reopened(dir / "r.db");
+  auto pending = reopened.training->LoadUnforwarded(10);
+  ASSERT_TRUE(pending.ok());
+  ASSERT_EQ(pending->size(), 2u);
+  EXPECT_EQ((*pending)[0].first, "s2");
+  EXPECT_EQ((*pending)[1].first, "s3");
+  EXPECT_EQ(reopened.training->ListSessions()->size(), 3u);  // nothing else changed
+}
+
 }  // namespace
 }  // namespace roomcat::storage
