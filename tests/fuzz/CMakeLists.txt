@@ -10,7 +10,7 @@ set(_carmen_reader_deps roomcat_core_sensor)
 set(_r2v_reader_deps roomcat_core_sim)
 set(_config_parser_deps roomcat_server_lib)
 set(_image_intake_deps roomcat_core_vision)
-set(_session_stream_deps roomcat_server_lib roomcat_client roomcat_core_sim)
+set(_session_stream_deps roomcat_server_lib roomcat_client roomcat_core_categorize roomcat_core_sim)
 
 foreach(t carmen_reader r2v_reader config_parser image_intake session_stream)
   roomcat_add_test(roomcat_fuzz_replay_${t}_test
