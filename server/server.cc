@@ -149,7 +149,7 @@ void RoomcatServer::Shutdown() {
         std::chrono::system_clock::now() +
         std::chrono::milliseconds(static_cast<int64_t>(options_.shutdown_grace_s() * 1000));
     server_->Shutdown(deadline);
-    retrainer_->Shutdown();  // a run in progress finishes (it needs the pool)
+    retrainer_->Shutdown();  // a run in progress stops at its next check (before the pool goes)
     compute_->Shutdown();
     log->info("shut down");
   });

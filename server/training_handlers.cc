@@ -207,6 +207,7 @@ class RetrainReactor : public grpc::ServerWriteReactor<v1::RetrainProgress> {
     std::lock_guard<std::mutex> lock(mutex_);
     writing_ = false;
     if (!ok) {
+      cancelled_ = true;
       FinishLocked(grpc::Status(grpc::StatusCode::CANCELLED, "caller went away"));
       return;
     }
@@ -215,10 +216,14 @@ class RetrainReactor : public grpc::ServerWriteReactor<v1::RetrainProgress> {
   }
 
   void OnCancel() override {
+    cancelled_ = true;  // the training run polls it and stops
     std::lock_guard<std::mutex> lock(mutex_);
-    FinishLocked(grpc::Status(grpc::StatusCode::CANCELLED, "retrain call cancelled "
-                              "(the training run itself completes and stores its version)"));
+    FinishLocked(grpc::Status(grpc::StatusCode::CANCELLED,
+                              "retrain call cancelled: the run stops, no version is stored"));
   }
+
+  // True once the caller cancelled or went away (from any thread).
+  bool Cancelled() const { return cancelled_; }
 
   void OnDone() override {
     std::unique_lock<std::mutex> lock(mutex_);
@@ -255,6 +260,7 @@ class RetrainReactor : public grpc::ServerWriteReactor<v1::RetrainProgress> {
     Finish(s);
   }
 
+  std::atomic<bool> cancelled_{false};
   std::mutex mutex_;
   std::deque<v1::RetrainProgress> pending_;  // front in flight while writing_
   bool writing_ = false;
@@ -288,6 +294,8 @@ grpc::ServerWriteReactor<v1::RetrainProgress>* Retrainer::NewReactor(
       p.set_message(std::move(msg));
       reactor->Send(std::move(p), false);
     };
+    // The caller cancelling or the server shutting down stops the run.
+    auto cancelled = [this, reactor] { return stopping_.load() || reactor->Cancelled(); };
     auto run = [&]() -> Result<v1::RetrainProgress> {
       progress("load", 0.0, "reading stored training sessions");
       RC_ASSIGN_OR_RETURN(auto blobs, store_->LoadRecordedSessions());
@@ -323,7 +331,10 @@ grpc::ServerWriteReactor<v1::RetrainProgress>* Retrainer::NewReactor(
           categorize::TrainModel(rooms, categories, options_, compute_,
                                  [&](std::string_view stage, double f) {
                                    progress(std::string(stage), 0.05 + 0.9 * f);
-                                 }));
+                                 },
+                                 /*report=*/nullptr, cancelled));
+      // Cancelled after the last check: still store nothing.
+      if (cancelled()) return CancelledError("training cancelled");
       const std::string parent = registry_->ActiveVersion();
       RC_ASSIGN_OR_RETURN(auto info, registry_->Put(categorize::ModelToProto(model),
                                                     {.parent_version = parent,
@@ -356,6 +367,7 @@ void Retrainer::Shutdown() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     shut_down_ = true;
+    stopping_ = true;  // a run in progress stops at its next check
     worker = std::move(worker_);
   }
   if (worker.joinable()) worker.join();

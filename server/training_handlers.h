@@ -28,7 +28,8 @@ grpc::ServerReadReactor<v1::SessionRequest>* NewUploadReactor(storage::TrainingS
                                                               std::function<void()> on_stored);
 
 // Runs at most one retraining at a time on its own thread (joined in
-// Shutdown), using the compute pool for the parallel parts.
+// Shutdown), using the compute pool for the parallel parts. A cancelled call
+// or a shutdown stops the run at its next check; nothing is stored then.
 class Retrainer {
  public:
   Retrainer(storage::TrainingStore* store, DictionaryRegistry* registry,
@@ -48,6 +49,7 @@ class Retrainer {
   std::thread worker_;       // guarded by mutex_
   bool running_ = false;     // guarded by mutex_
   bool shut_down_ = false;   // guarded by mutex_
+  std::atomic<bool> stopping_{false};  // polled by the running training
 };
 
 }  // namespace roomcat::server

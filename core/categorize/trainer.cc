@@ -86,13 +86,15 @@ Status TrainerOptions::Validate() const {
 Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
                              const CategorySet& categories, const TrainerOptions& options,
                              ThreadPool* pool, const TrainingProgress& progress,
-                             TrainingReport* report) {
+                             TrainingReport* report, const TrainingCancelled& cancelled) {
   RC_RETURN_IF_ERROR(options.Validate());
   if (rooms.empty()) return InvalidArgumentError("no training rooms");
   auto log = Logger("core");
   auto tell = [&](std::string_view stage, double f) {
     if (progress) progress(stage, f);
   };
+  auto stop = [&] { return cancelled && cancelled(); };
+  const Status kCancelled = CancelledError("training cancelled");
   TrainingReport local;
   TrainingReport& rep = report ? *report : local;
   rep = TrainingReport{};
@@ -117,6 +119,7 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
                         laser::Vocabulary::LearnFromScans(views, options.vocabulary));
   }
 
+  if (stop()) return kCancelled;
   // 2. LMVGs, one per short tour, rooms in parallel.
   std::vector<std::vector<lmvg::Graph>> room_graphs(rooms.size());
   std::vector<Status> room_status(rooms.size());
@@ -124,6 +127,7 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
   int rooms_done = 0;
   if (!model.vocabulary.empty()) {
     ParallelFor(pool, rooms.size(), [&](std::size_t r) {
+      if (stop()) return;
       auto tours = laser::BuildSessionLmvgs(*rooms[r].session, model.vocabulary,
                                             options.runtime.pipeline);
       if (!tours.ok()) {
@@ -137,6 +141,7 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
     });
     for (const Status& s : room_status) RC_RETURN_IF_ERROR(s);
   }
+  if (stop()) return kCancelled;
   std::vector<lmvg::Graph> graphs;
   std::vector<CategoryId> graph_labels;
   for (std::size_t r = 0; r < rooms.size(); ++r) {
@@ -166,6 +171,7 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
         auto psi, learning::FunctionAffinityProvider::Create(
                       static_cast<int>(graphs.size()),
                       [&](learning::ElementId a, learning::ElementId b) -> Result<double> {
+                        if (stop()) return kCancelled;
                         return batch.Psi(hashed[a], hashed[b]);
                       },
                       {}, pool));
@@ -181,6 +187,7 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
     rep.laser_exemplars = static_cast<int>(model.laser_exemplars.size());
   }
 
+  if (stop()) return kCancelled;
   // 4. Vision parts: per image, features of its filtered regions.
   tell("vision parts", 0.6);
   RC_ASSIGN_OR_RETURN(auto extractor, vision::CreateFeatureExtractor(options.runtime.features));
@@ -201,6 +208,7 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
   std::vector<Status> image_status(jobs.size());
   int images_done = 0;
   ParallelFor(pool, jobs.size(), [&](std::size_t i) {
+    if (stop()) return;
     auto parts = parts_extractor.Extract(vision::ViewOf(*jobs[i].image));
     if (!parts.ok()) {
       image_status[i] = parts.status().WithContext("training image " + std::to_string(i));
@@ -212,6 +220,7 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
     tell("vision parts", 0.6 + 0.25 * images_done / static_cast<double>(jobs.size()));
   });
   for (const Status& s : image_status) RC_RETURN_IF_ERROR(s);
+  if (stop()) return kCancelled;
   rep.images = static_cast<int>(jobs.size());
 
   std::vector<std::vector<float>> part_vectors;

@@ -58,6 +58,9 @@ struct TrainingRoom {
 
 // (stage, fraction done of the whole job in [0, 1])
 using TrainingProgress = std::function<void(std::string_view, double)>;
+// Polled between rooms, images and pairs; true stops the run with CANCELLED
+// (a cancelled call, a server shutting down). Must be cheap and thread-safe.
+using TrainingCancelled = std::function<bool()>;
 
 // The dictionary-selection step of TrainModel on its own, for callers that
 // already hold the elements' affinities (cross-validation over a cached ψ
@@ -73,7 +76,8 @@ Result<learning::CategoryMembers> SelectDictionary(DictionaryMethod method,
 Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
                              const CategorySet& categories, const TrainerOptions& options,
                              ThreadPool* pool, const TrainingProgress& progress = nullptr,
-                             TrainingReport* report = nullptr);
+                             TrainingReport* report = nullptr,
+                             const TrainingCancelled& cancelled = nullptr);
 
 }  // namespace roomcat::categorize
 

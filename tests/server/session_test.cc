@@ -343,5 +343,62 @@ TEST_F(SessionTest, RetrainWithNothingStoredIsAFailedPrecondition) {
   EXPECT_EQ(c.ListDictionaries()->dictionaries_size(), 1);
 }
 
+TEST_F(SessionTest, ACancelledRetrainStopsAndStoresNothing) {
+  TempDir db;
+  auto server = ServerWithDictionary(db);
+  client::RoomcatClient c(server->InProcessChannel(), {.deadline_s = 300});
+  for (std::size_t i = 0; i < rooms_->size(); i += 2) {
+    ASSERT_TRUE(c.UploadSession(sensor::ToProto((*rooms_)[i].session)).ok());
+  }
+  auto stub = v1::RoomCategorizer::NewStub(server->InProcessChannel());
+  grpc::ClientContext ctx;
+  auto reader = stub->Retrain(&ctx, v1::RetrainRequest());
+  v1::RetrainProgress first;
+  ASSERT_TRUE(reader->Read(&first));  // the run has started
+  ctx.TryCancel();
+  while (reader->Read(&first)) {
+  }
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  // The run stops at its next check and frees the retrainer: a new run is
+  // accepted (not ABORTED as "already running") once it has.
+  Status again;
+  for (int i = 0; i < 600; ++i) {
+    v1::RetrainRequest request;
+    request.add_categories("no-such-category");  // refused before any training
+    again = c.Retrain(request).status();
+    if (again.code() != StatusCode::kAborted) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(again.code(), StatusCode::kInvalidArgument) << again.ToString();
+  // Nothing was stored by the cancelled run.
+  EXPECT_EQ(c.ListDictionaries()->dictionaries_size(), 1);
+}
+
+TEST_F(SessionTest, ShutdownStopsARunningRetrainWithoutStoringIt) {
+  TempDir db;
+  {
+    auto server = ServerWithDictionary(db);
+    client::RoomcatClient c(server->InProcessChannel(), {.deadline_s = 300});
+    for (std::size_t i = 0; i < rooms_->size(); i += 2) {
+      ASSERT_TRUE(c.UploadSession(sensor::ToProto((*rooms_)[i].session)).ok());
+    }
+    auto stub = v1::RoomCategorizer::NewStub(server->InProcessChannel());
+    grpc::ClientContext ctx;
+    auto reader = stub->Retrain(&ctx, v1::RetrainRequest());
+    v1::RetrainProgress first;
+    ASSERT_TRUE(reader->Read(&first));
+    server->Shutdown();  // joins the retrain thread: returns only once it stopped
+    server->Wait();
+    while (reader->Read(&first)) {
+    }
+    EXPECT_NE(reader->Finish().error_code(), grpc::StatusCode::OK);
+  }
+  auto database = storage::OpenRoomcatDatabase(db / "roomcat.db");
+  ASSERT_TRUE(database.ok());
+  auto versions = storage::NewSqliteDictionaryStore(database->get())->List();
+  ASSERT_TRUE(versions.ok());
+  EXPECT_EQ(versions->size(), 1u);
+}
+
 }  // namespace
 }  // namespace roomcat::server
