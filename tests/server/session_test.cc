@@ -164,8 +164,11 @@ TEST_F(SessionTest, SixteenConcurrentSessionsAllFinish) {
 }
 
 // Sends `messages` on a raw Session stream and returns how it ended.
-grpc::Status RawSession(RoomcatServer& server, const std::vector<v1::SessionRequest>& messages) {
-  auto stub = v1::RoomCategorizer::NewStub(server.InProcessChannel());
+grpc::Status RawSession(RoomcatServer& server, const std::vector<v1::SessionRequest>& messages,
+                        bool over_tcp = false) {
+  auto stub = v1::RoomCategorizer::NewStub(
+      over_tcp ? grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials())
+               : server.InProcessChannel());
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
   auto stream = stub->Session(&ctx);
@@ -398,6 +401,29 @@ TEST_F(SessionTest, ShutdownStopsARunningRetrainWithoutStoringIt) {
   auto versions = storage::NewSqliteDictionaryStore(database->get())->List();
   ASSERT_TRUE(versions.ok());
   EXPECT_EQ(versions->size(), 1u);
+}
+
+// The fuzzer's one finding (tests/fuzz/findings/session_stream): `start`,
+// 83 empty messages, `end` got no status within 60 s. Over TCP the stream
+// ends at once with the first error however many messages follow it (this
+// test). Over the in-process channel the same client blocks until its
+// deadline: gRPC 1.51's in-process transport completes a client write only
+// when the server reads it, and the server stops reading once it has failed
+// the stream. That is kept as it is (draining until the client half-closes
+// would make TCP clients stream a whole tour before learning of the error);
+// in-process clients must read while they write.
+TEST_F(SessionTest, ManyMessagesAfterAnErrorStillEndWithItsStatus) {
+  TempDir db;
+  auto server = ServerWithDictionary(db);
+  for (int trailing : {83, 255}) {
+    std::vector<v1::SessionRequest> messages{Start()};
+    for (int i = 0; i < trailing; ++i) messages.emplace_back();
+    messages.push_back(End());
+    const grpc::Status s = RawSession(*server, messages, /*over_tcp=*/true);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << trailing;
+    EXPECT_NE(s.error_message().find("empty session message"), std::string::npos)
+        << s.error_message();
+  }
 }
 
 }  // namespace
