@@ -119,15 +119,22 @@ done
 echo "[fleet]    replica2: $answer (registry: $expected)"
 
 echo "[fleet] 3/3 kill -9 of the registry mid-retrain and mid-import"
-rc registry dict list | grep '^v' >"$work/versions.before"
-rc registry retrain >/dev/null 2>&1 &
-job=$!
-sleep 1
-kill -9 "${pids[registry]}"; unset "pids[registry]"
-wait "$job" || true
-start registry "$registry_conf"
-rc registry dict list | grep '^v' >"$work/versions.after" || fail "store did not open after kill -9"
-diff -u "$work/versions.before" "$work/versions.after" || fail "versions changed across a killed retrain"
+# kill_registry_during WHAT SECONDS COMMAND...: runs the registry command in
+# the background, kill -9s the registry SECONDS later, restarts it on the same
+# store and checks that the versions it lists did not change.
+kill_registry_during() {
+  local what=$1 delay=$2; shift 2
+  rc registry dict list | grep '^v' >"$work/versions.before"
+  rc registry "$@" >/dev/null 2>&1 &
+  local job=$!
+  sleep "$delay"
+  kill -9 "${pids[registry]}"; unset "pids[registry]"
+  wait "$job" || true
+  start registry "$registry_conf"
+  rc registry dict list | grep '^v' >"$work/versions.after" || fail "store did not open after kill -9 mid-$what"
+  diff -u "$work/versions.before" "$work/versions.after" || fail "versions changed across a killed $what"
+}
+kill_registry_during retrain 1 retrain
 # The stored sessions are all there: a retrain on them says what it used,
 # the same as before the kill.
 rc registry retrain >"$work/retrain2.txt" || fail "retrain after the restart"
@@ -135,15 +142,7 @@ before=$(grep -o 'trained on [0-9]* sessions' "$work/retrain1.txt" | tail -1)
 after=$(grep -o 'trained on [0-9]* sessions' "$work/retrain2.txt" | tail -1)
 [ "$before" = "$after" ] || fail "training data changed across the kill: '$before' vs '$after'"
 echo "[fleet]    after the restart the retrain used the same data: $after"
-rc registry dict list | grep '^v' >"$work/versions.before"
 head -c 300000000 /dev/zero >"$work/big.pb"
-rc registry dict import "$work/big.pb" >/dev/null 2>&1 &
-job=$!
-sleep 0.5
-kill -9 "${pids[registry]}"; unset "pids[registry]"
-wait "$job" || true
-start registry "$registry_conf"
-rc registry dict list | grep '^v' >"$work/versions.after" || fail "store did not open after kill -9"
-diff -u "$work/versions.before" "$work/versions.after" || fail "versions changed across a killed import"
+kill_registry_during import 0.5 dict import "$work/big.pb"
 wait_for 30 same_active replica2 || fail "replica2 lost the registry after its restarts"
 echo "[fleet] PASS: versions and sessions intact across kill -9; replicas followed"

@@ -346,22 +346,40 @@ TEST_F(SessionTest, RetrainWithNothingStoredIsAFailedPrecondition) {
   EXPECT_EQ(c.ListDictionaries()->dictionaries_size(), 1);
 }
 
+// Uploads every other room, then starts a Retrain (raw stream, so the test
+// can cancel it) and waits for its first progress message: the run is going.
+struct RunningRetrain {
+  RunningRetrain(RoomcatServer& server, const std::vector<sim::DatasetRoom>& rooms)
+      : stub(v1::RoomCategorizer::NewStub(server.InProcessChannel())) {
+    client::RoomcatClient c(server.InProcessChannel(), {.deadline_s = 300});
+    for (std::size_t i = 0; i < rooms.size(); i += 2) {
+      EXPECT_TRUE(c.UploadSession(sensor::ToProto(rooms[i].session)).ok());
+    }
+    reader = stub->Retrain(&ctx, v1::RetrainRequest());
+    v1::RetrainProgress first;
+    started = reader->Read(&first);
+  }
+  // Drains the stream; its status.
+  grpc::Status Finish() {
+    v1::RetrainProgress p;
+    while (reader->Read(&p)) {
+    }
+    return reader->Finish();
+  }
+  std::unique_ptr<v1::RoomCategorizer::Stub> stub;
+  grpc::ClientContext ctx;
+  std::unique_ptr<grpc::ClientReader<v1::RetrainProgress>> reader;
+  bool started = false;
+};
+
 TEST_F(SessionTest, ACancelledRetrainStopsAndStoresNothing) {
   TempDir db;
   auto server = ServerWithDictionary(db);
   client::RoomcatClient c(server->InProcessChannel(), {.deadline_s = 300});
-  for (std::size_t i = 0; i < rooms_->size(); i += 2) {
-    ASSERT_TRUE(c.UploadSession(sensor::ToProto((*rooms_)[i].session)).ok());
-  }
-  auto stub = v1::RoomCategorizer::NewStub(server->InProcessChannel());
-  grpc::ClientContext ctx;
-  auto reader = stub->Retrain(&ctx, v1::RetrainRequest());
-  v1::RetrainProgress first;
-  ASSERT_TRUE(reader->Read(&first));  // the run has started
-  ctx.TryCancel();
-  while (reader->Read(&first)) {
-  }
-  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  RunningRetrain retrain(*server, *rooms_);
+  ASSERT_TRUE(retrain.started);
+  retrain.ctx.TryCancel();
+  EXPECT_EQ(retrain.Finish().error_code(), grpc::StatusCode::CANCELLED);
   // The run stops at its next check and frees the retrainer: a new run is
   // accepted (not ABORTED as "already running") once it has.
   Status again;
@@ -381,20 +399,11 @@ TEST_F(SessionTest, ShutdownStopsARunningRetrainWithoutStoringIt) {
   TempDir db;
   {
     auto server = ServerWithDictionary(db);
-    client::RoomcatClient c(server->InProcessChannel(), {.deadline_s = 300});
-    for (std::size_t i = 0; i < rooms_->size(); i += 2) {
-      ASSERT_TRUE(c.UploadSession(sensor::ToProto((*rooms_)[i].session)).ok());
-    }
-    auto stub = v1::RoomCategorizer::NewStub(server->InProcessChannel());
-    grpc::ClientContext ctx;
-    auto reader = stub->Retrain(&ctx, v1::RetrainRequest());
-    v1::RetrainProgress first;
-    ASSERT_TRUE(reader->Read(&first));
+    RunningRetrain retrain(*server, *rooms_);
+    ASSERT_TRUE(retrain.started);
     server->Shutdown();  // joins the retrain thread: returns only once it stopped
     server->Wait();
-    while (reader->Read(&first)) {
-    }
-    EXPECT_NE(reader->Finish().error_code(), grpc::StatusCode::OK);
+    EXPECT_NE(retrain.Finish().error_code(), grpc::StatusCode::OK);
   }
   auto database = storage::OpenRoomcatDatabase(db / "roomcat.db");
   ASSERT_TRUE(database.ok());
