@@ -42,10 +42,17 @@ run_tsan() {
   configure "$dir" thread
   echo "[sanitize] building $dir (server and thread-pool tests)"
   cmake --build "$dir" -j"$jobs" --target roomcat_core_common_test roomcat_server_test
-  echo "[sanitize] TSan: server and thread-pool tests"
+  # Every suite of the server test program (read from the binary, so a new
+  # suite is never silently left out) plus the thread-pool suites.
+  local suites
+  suites=$("$dir/tests/server/roomcat_server_test" --gtest_list_tests \
+    | sed -n 's/^\([A-Za-z_/0-9]*\)\.$/\1/p' | paste -sd'|')
+  [[ -n $suites ]] || { echo "[sanitize] no suites listed by roomcat_server_test" >&2; exit 1; }
+  local regex="^(ThreadPool[A-Za-z]*|${suites})\\."
+  echo "[sanitize] TSan: server and thread-pool tests: ${SANITIZE_TESTS:-$regex}"
   TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1} \
     ctest --test-dir "$dir" --output-on-failure -j1 --timeout 1800 \
-      -R "${SANITIZE_TESTS:-^(ThreadPool|Server|Session|DictionaryRpc|Config|Auth)}"
+      -R "${SANITIZE_TESTS:-$regex}"
 }
 
 case "$mode" in
