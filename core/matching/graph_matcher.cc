@@ -27,6 +27,23 @@ Status CheckGraph(const lmvg::Graph& g, const char* which) {
 
 }  // namespace
 
+double NormalizePsi(double score, int n1, int n2, PsiNormalization mode) {
+  if (n1 <= 0 || n2 <= 0) return 0.0;
+  double norm = 0.0;
+  switch (mode) {
+    case PsiNormalization::kProduct:
+      norm = static_cast<double>(n1) * static_cast<double>(n2);
+      break;
+    case PsiNormalization::kMinSquared: {
+      const double m = static_cast<double>(std::min(n1, n2));
+      norm = m * m;
+      break;
+    }
+  }
+  if (!(norm > 0)) return 0.0;
+  return std::clamp(score / norm, 0.0, 1.0);
+}
+
 Result<MatchResult> GraphMatcher::Match(const lmvg::Graph& g1,
                                         const lmvg::Graph& g2) const {
   RC_RETURN_IF_ERROR(CheckGraph(g1, "g1"));
@@ -45,9 +62,8 @@ Result<MatchResult> GraphMatcher::Match(const lmvg::Graph& g1,
   const AffinityModel model(a, b, options_);
   RC_ASSIGN_OR_RETURN(result, MatchOrdered(model));
   result.score = model.Score(result.assignment);
-  const double norm =
-      static_cast<double>(a.size()) * static_cast<double>(b.size());
-  result.psi = std::clamp(result.score / norm, 0.0, 1.0);
+  result.psi = NormalizePsi(result.score, a.size(), b.size(),
+                            options_.psi_normalization);
   if (swap) {
     for (auto& [i, j] : result.assignment) std::swap(i, j);
   }

@@ -26,7 +26,8 @@
 namespace roomcat::matching {
 
 struct MatchResult {
-  // ψ = x*ᵀ M x* / (|G1| |G2|), clamped to [0, 1]; 0 when either graph is
+  // ψ = NormalizePsi(x*ᵀ M x*, ...) per options.psi_normalization (default
+  // x*ᵀ M x* / (|G1| |G2|)), clamped to [0, 1]; 0 when either graph is
   // empty.
   double psi = 0.0;
   // x*ᵀ M x*, unclamped.
@@ -66,6 +67,11 @@ class GraphMatcher {
  private:
   MatchingOptions options_;
 };
+
+// ψ from a matching score s of graphs of n1 and n2 nodes, clamped to
+// [0, 1]; 0 when a graph is empty. The one formula both the matcher and the
+// evaluation (which derives ψ from cached scores) use.
+double NormalizePsi(double score, int n1, int n2, PsiNormalization mode);
 
 // Dense reference: materializes M ((n1·n2)² doubles); RESOURCE_EXHAUSTED
 // above options.max_dense_entries.

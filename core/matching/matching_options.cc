@@ -35,8 +35,34 @@ Status PruningOptions::Validate() const {
   });
 }
 
+const char* PsiNormalizationName(PsiNormalization n) {
+  switch (n) {
+    case PsiNormalization::kProduct:
+      return "product";
+    case PsiNormalization::kMinSquared:
+      return "min";
+  }
+  return "?";
+}
+
+Result<PsiNormalization> ParsePsiNormalization(std::string_view name) {
+  for (PsiNormalization n :
+       {PsiNormalization::kProduct, PsiNormalization::kMinSquared}) {
+    if (name == PsiNormalizationName(n)) return n;
+  }
+  return InvalidArgumentError(
+      "matching.psi_normalization must be product or min, got '" +
+      std::string(name) + "'");
+}
+
 Status MatchingOptions::Validate() const {
+  const int norm = static_cast<int>(psi_normalization);
   return FirstError({
+      norm >= 0 && norm <= static_cast<int>(PsiNormalization::kMinSquared)
+          ? Status::Ok()
+          : InvalidArgumentError("matching.psi_normalization is not a known "
+                                 "normalisation: " +
+                                 std::to_string(norm)),
       CheckPositive("matching.sigma_eta", sigma_eta),
       CheckPositive("matching.sigma_d", sigma_d),
       CheckPositive("matching.sigma_alpha", sigma_alpha),

@@ -4,6 +4,7 @@
 // Tunables of LMVG graph matching (SPEC §7, paper §3.2.1).
 
 #include <cstdint>
+#include <string_view>
 
 #include "core/common/status.h"
 
@@ -39,6 +40,21 @@ struct PruningOptions {
 
   Status Validate() const;
 };
+
+// How ψ normalises the matching score s = x*ᵀ M x* (SPEC §7, paper eq. 5).
+// s grows roughly with the square of the number of matched nodes, so the
+// paper's |G1||G2| makes ψ small for every pair of graphs of unequal size;
+// min² is the size-robust alternative measured in tests/eval/RESULTS.md
+// (Evaluation harness, ψ normalisation). (A self-normalised
+// s / sqrt(s11 s22) is not offered: f1(η, η) = f2(e, e) = 1, so the
+// identity's s_ii = |G_i|² and it equals kProduct.)
+enum class PsiNormalization {
+  kProduct,     // s / (|G1| |G2|): paper eq. 5 (the default)
+  kMinSquared,  // s / min(|G1|, |G2|)²: a graph contained in another scores
+                // as if it were that graph
+};
+const char* PsiNormalizationName(PsiNormalization n);  // product|min
+Result<PsiNormalization> ParsePsiNormalization(std::string_view name);
 
 struct MatchingOptions {
   double sigma_eta = 0.2;  // σ_η of f1, node curvature tolerance (paper §7.1.3)
@@ -77,6 +93,9 @@ struct MatchingOptions {
   std::int64_t grouped_kernel_max_table_bytes = 32 << 20;
 
   PruningOptions pruning;
+
+  // Normalisation of ψ (see PsiNormalization).
+  PsiNormalization psi_normalization = PsiNormalization::kProduct;
 
   Status Validate() const;
 };
