@@ -20,7 +20,10 @@ read -r -a extra <<<"${SANITIZE_CMAKE_ARGS:-}"
 
 configure() {  # dir sanitizers
   echo "[sanitize] configuring $1 with ROOMCAT_SANITIZE=$2"; mkdir -p "$1"
-  cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROOMCAT_BUILD_TESTS=ON \
+  # -U: a reused build dir may hold a narrowed or stale ROOMCAT_CORE_AREAS
+  # (build-asan had lost baselines); the run means every area of this tree.
+  # SANITIZE_CMAKE_ARGS=-DROOMCAT_CORE_AREAS=... still narrows (it comes later).
+  cmake -S . -B "$1" -UROOMCAT_CORE_AREAS -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROOMCAT_BUILD_TESTS=ON \
     -DROOMCAT_SANITIZE="$2" -DROOMCAT_WERROR=OFF "${extra[@]}" >"$1/roomcat.configure.log" 2>&1 \
     || { cat "$1/roomcat.configure.log" >&2; exit 1; }
 }
