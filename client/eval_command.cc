@@ -17,6 +17,7 @@
 #include "core/eval/features.h"
 #include "core/eval/folds.h"
 #include "core/eval/fusion_eval.h"
+#include "core/eval/laser_variants.h"
 #include "core/eval/metrics.h"
 #include "core/eval/plots.h"
 #include "core/eval/psi_cache.h"
@@ -44,7 +45,8 @@ constexpr char kUsage[] =
     "greedy,ap,mcabe]\n"
     "                    [--vision-model builtin|yolo] [--max-images-per-room "
     "N]\n"
-    "                    [--inner-folds N] [--no-vision]\n"
+    "                    [--inner-folds N] [--no-vision] [--a-priori-variant "
+    "V]\n"
     "  Experiments (paper §7, SPEC §11):\n"
     "    tour-length  laser MCABE for each short-tour length (Table 2)\n"
     "    dictionary   greedy / AP / MCABE laser dictionaries (Table 3) and "
@@ -55,10 +57,16 @@ constexpr char kUsage[] =
     "                 w by inner cross-validation, confidence box plots (Fig. "
     "15)\n"
     "    baselines    Mozos-style AdaBoost and HoC + linear SVM (Table 4)\n"
+    "    normalization  laser MCABE under each ψ normalisation (product, min)\n"
+    "                 with and without the per-category calibration of eq. "
+    "(8);\n"
+    "                 the a-priori variant (--a-priori-variant, default\n"
+    "                 product) and the variant chosen per fold by inner CV\n"
+    "                 (tours of the first --tour-lengths value, else 225)\n"
     "  Pairwise ψ, LMVGs and vision parts are cached in --cache-dir (default\n"
     "  REPORT_DIR/cache) and reused by every fold and every later run.\n"
-    "  --inner-folds N: inner folds per outer fold for the honest w (0 = "
-    "all).\n";
+    "  --inner-folds N: inner folds per outer fold for the honest w and the\n"
+    "  normalization choice (0 = all).\n";
 
 struct Args {
   fs::path dataset, out, cache;
@@ -67,6 +75,7 @@ struct Args {
   uint64_t seed = 1;
   int threads = 2;
   std::vector<int> tour_lengths = {100, 150, 200, 225, 250};
+  bool tour_lengths_given = false;  // normalization: the first one, else 225
   std::vector<DictionaryMethod> methods = {
       DictionaryMethod::kGreedy, DictionaryMethod::kAffinityPropagation,
       DictionaryMethod::kMcabe};
@@ -74,6 +83,8 @@ struct Args {
   int max_images = 5;
   int inner_folds = 20;
   bool vision = true;
+  // The normalization experiment's variant fixed before any run (issue 8).
+  std::string a_priori_variant = "product";
 };
 
 bool ParseLong(const std::string& s, long* out) {
@@ -143,6 +154,7 @@ struct LaserSet {
   std::vector<int> graph_room;
   std::vector<lmvg::Graph> graphs;
   std::unique_ptr<learning::DenseAffinityProvider> psi;
+  std::vector<double> score;  // raw matching scores, same layout as ψ
   eval::PsiMatrixReport psi_report;
   double seconds = 0;
 };
@@ -157,6 +169,10 @@ std::string MatchingDescription(const matching::MatchingOptions& m) {
     << " prune=" << static_cast<int>(m.pruning.mode)
     << " k=" << m.pruning.candidates_per_node
     << " exact=" << m.pruning.max_exact_table_entries;
+  // Appended only when not the default, so the default's file name (and
+  // its cache) stays that of earlier runs.
+  if (m.psi_normalization != matching::PsiNormalization::kProduct)
+    s << " norm=" << matching::PsiNormalizationName(m.psi_normalization);
   return s.str();
 }
 
@@ -196,13 +212,13 @@ Result<LaserSet> BuildLaserSet(const Args& args, const Rooms& rooms,
       eval::Fingerprint(MatchingDescription(trainer.runtime.matching));
   ProgressBar bar("pairwise ψ");
   RC_ASSIGN_OR_RETURN(
-      std::vector<double> m,
+      eval::PsiMatrices m,
       eval::PsiMatrix(
           hashes,
-          [&](int i, int j) -> Result<double> {
+          [&](int i, int j) -> Result<eval::PsiValue> {
             RC_ASSIGN_OR_RETURN(matching::MatchResult r,
                                 matcher->Match(set.graphs[i], set.graphs[j]));
-            return r.psi;
+            return eval::PsiValue{r.psi, r.score};
           },
           args.cache / eval::PsiCacheFileName(fp), fp, {}, pool,
           [&](int64_t done, int64_t total) {
@@ -213,10 +229,15 @@ Result<LaserSet> BuildLaserSet(const Args& args, const Rooms& rooms,
           &set.psi_report));
   bar.Done(std::to_string(set.psi_report.pairs) + " pairs (" +
            std::to_string(set.psi_report.from_file) + " from the cache, " +
-           std::to_string(set.psi_report.computed) + " computed)");
-  RC_ASSIGN_OR_RETURN(set.psi,
-                      learning::DenseAffinityProvider::Create(
-                          static_cast<int>(set.graphs.size()), std::move(m)));
+           std::to_string(set.psi_report.computed) + " computed" +
+           (set.psi_report.load.stale_version
+                ? "; an older cache format was recomputed"
+                : "") +
+           ")");
+  set.score = std::move(m.score);
+  RC_ASSIGN_OR_RETURN(
+      set.psi, learning::DenseAffinityProvider::Create(
+                   static_cast<int>(set.graphs.size()), std::move(m.psi)));
   set.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return set;
 }
@@ -696,6 +717,164 @@ int RunBaselines(const Args& args, const Rooms& rooms,
 #endif
 }
 
+int RunNormalization(const Args& args, const Rooms& rooms,
+                     const CategorySet& categories,
+                     const categorize::TrainerOptions& trainer,
+                     ThreadPool* pool) {
+  const auto start = Clock::now();
+  const int k = categories.size();
+  // Variants: every normalisation, without then with the calibration; the
+  // paper's (product, uncalibrated) first so that inner-CV ties keep it.
+  std::vector<eval::LaserVariant> variants;
+  for (bool cal : {false, true}) {
+    for (auto norm : {matching::PsiNormalization::kProduct,
+                      matching::PsiNormalization::kMinSquared}) {
+      variants.push_back({norm, cal});
+    }
+  }
+  int a_priori = -1;
+  for (size_t v = 0; v < variants.size(); ++v) {
+    if (variants[v].Name() == args.a_priori_variant)
+      a_priori = static_cast<int>(v);
+  }
+  if (a_priori < 0) {
+    return Fail(InvalidArgumentError(
+        "--a-priori-variant must be one of product, min, product+cal, "
+        "min+cal; got '" +
+        args.a_priori_variant + "'"));
+  }
+  const int tour = args.tour_lengths_given
+                       ? args.tour_lengths.front()
+                       : trainer.runtime.pipeline.local_map.scans_per_map;
+  auto set = BuildLaserSet(args, rooms, tour, trainer, pool);
+  if (!set.ok()) return Fail(set.status());
+  const int n = static_cast<int>(set->graphs.size());
+  std::vector<int> nodes(n);
+  for (int g = 0; g < n; ++g) nodes[g] = set->graphs[g].size();
+  std::vector<std::unique_ptr<learning::DenseAffinityProvider>> providers;
+  std::vector<eval::LaserData> data;
+  double max_product_diff = 0;
+  for (const auto& v : variants) {
+    auto m = eval::NormalizedPsi(set->score, nodes, v.normalization);
+    if (!m.ok()) return Fail(m.status());
+    if (v.normalization == matching::PsiNormalization::kProduct) {
+      // Sanity: the cached ψ is the product normalisation of the score.
+      std::vector<double> row(n);
+      std::vector<learning::ElementId> ids(n);
+      for (int j = 0; j < n; ++j) ids[j] = j;
+      for (int i = 0; i < n; ++i) {
+        Status s = set->psi->Affinities(i, ids, row);
+        if (!s.ok()) return Fail(s);
+        for (int j = 0; j < n; ++j)
+          max_product_diff = std::max(
+              max_product_diff, std::abs(row[j] - (*m)[size_t(i) * n + j]));
+      }
+    }
+    auto p = learning::DenseAffinityProvider::Create(n, std::move(*m));
+    if (!p.ok()) return Fail(p.status());
+    eval::LaserData d = LaserDataOf(rooms, *set, k);
+    d.psi = p->get();
+    d.calibrate_per_category = v.calibrate;
+    providers.push_back(std::move(*p));
+    data.push_back(d);
+  }
+
+  std::ostringstream md;
+  md << Header(args, rooms,
+               "ψ normalisation and eq. (8) calibration, laser MCABE")
+     << n << " LMVGs (tours of " << tour << " scans), " << set->psi_report.pairs
+     << " ψ pairs (" << set->psi_report.computed << " computed now), LMVGs + ψ "
+     << F2(set->seconds)
+     << " s. Every variant is derived from the cached raw scores "
+        "x*ᵀ M x* (no graph matched again); the cached ψ differs from the "
+        "product normalisation of the score by at most "
+     << max_product_diff << ".\n\n"
+     << "Variants: product = s/(|G1||G2|) (paper eq. 5), min = "
+        "s/min(|G1|,|G2|)²; +cal = μ_i of eq. (8) divided by the mean "
+        "within-category "
+        "training ψ of category i.\n\n";
+  std::vector<eval::MeasuresRow> sweep_rows;
+  std::vector<std::vector<Distribution>> runs;
+  std::vector<std::string> names;
+  std::ostringstream matrices;
+  for (size_t v = 0; v < variants.size(); ++v) {
+    const auto t = Clock::now();
+    ProgressBar bar("MCABE folds, " + variants[v].Name());
+    auto run = eval::LaserCrossValidate(
+        data[v], rooms.folds, DictionaryMethod::kMcabe, trainer, pool,
+        [&](int d, int tot) { bar.Update(static_cast<double>(d) / tot); });
+    if (!run.ok()) return Fail(run.status());
+    bar.Done();
+    double map = 0;
+    for (const auto& d : run->rooms) {
+      if (d.available) map += d.p[d.Map()];
+    }
+    map /= static_cast<double>(run->rooms.size());
+    auto ms = Report(run->rooms, rooms.labels, categories,
+                     args.out / ("laser_" + variants[v].Name() + ".svg"),
+                     "Laser MCABE, ψ " + variants[v].Name(), &matrices);
+    if (!ms.ok()) return Fail(ms.status());
+    sweep_rows.push_back(
+        {variants[v].Name(), *ms,
+         F2(static_cast<double>(run->exemplars_total) / run->folds) +
+             " exemplars per fold; mean MAP probability " + F2(map) + "; " +
+             Elapsed(t)});
+    runs.push_back(std::move(run->rooms));
+    names.push_back("laser_" + variants[v].Name());
+  }
+
+  const auto t = Clock::now();
+  eval::VariantChoiceOptions vo;
+  vo.max_inner_folds = args.inner_folds;
+  vo.seed = args.seed;
+  ProgressBar bar("inner CV over variants");
+  auto chosen = eval::CrossValidateWithInnerChoice(
+      data, rooms.groups, rooms.folds, DictionaryMethod::kMcabe, trainer, vo,
+      pool, [&](int d, int tot) {
+        bar.Update(
+            static_cast<double>(d) / tot,
+            std::to_string(d) + "/" + std::to_string(tot) + " outer folds");
+      });
+  if (!chosen.ok()) return Fail(chosen.status());
+  bar.Done();
+  std::ostringstream honest;
+  auto inner_ms = Report(
+      chosen->rooms, rooms.labels, categories, args.out / "laser_inner_cv.svg",
+      "Laser MCABE, variant chosen per fold by inner CV", &honest);
+  if (!inner_ms.ok()) return Fail(inner_ms.status());
+  std::string counts;
+  for (size_t v = 0; v < variants.size(); ++v) {
+    if (chosen->times_chosen[v] == 0) continue;
+    if (!counts.empty()) counts += ", ";
+    counts +=
+        variants[v].Name() + " " + std::to_string(chosen->times_chosen[v]);
+  }
+  std::vector<eval::MeasuresRow> honest_rows = {
+      {"a priori: " + variants[a_priori].Name(), sweep_rows[a_priori].measures,
+       "fixed before the run"},
+      {"inner CV", *inner_ms,
+       "chosen (folds): " + counts + "; " +
+           std::to_string(chosen->inner_folds_run) + " inner folds; " +
+           Elapsed(t)},
+  };
+  runs.push_back(chosen->rooms);
+  names.push_back("laser_inner_cv");
+  md << "## Honest figures\n\n"
+     << eval::MeasuresTable("choice", honest_rows) << "\n"
+     << honest.str() << "## Every variant (a sweep scored on the test rooms: "
+     << "not a selection protocol)\n\n"
+     << eval::MeasuresTable("variant", sweep_rows) << "\n"
+     << matrices.str() << "Total " << Elapsed(start) << ".\n";
+  std::vector<std::pair<std::string, const std::vector<Distribution>*>> pr;
+  for (size_t i = 0; i < runs.size(); ++i) pr.emplace_back(names[i], &runs[i]);
+  Status s =
+      WritePredictions(args.out / "predictions.tsv", rooms, categories, pr);
+  if (s.ok()) s = eval::WriteTextFile(args.out / "report.md", md.str());
+  if (!s.ok()) return Fail(s);
+  std::cout << md.str();
+  return 0;
+}
+
 }  // namespace
 
 int RunEvalCommand(const std::vector<std::string>& argv) {
@@ -741,8 +920,11 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
       args.inner_folds = static_cast<int>(n);
     } else if (a == "--vision-model") {
       args.vision_model = v;
+    } else if (a == "--a-priori-variant") {
+      args.a_priori_variant = v;
     } else if (a == "--tour-lengths") {
       args.tour_lengths.clear();
+      args.tour_lengths_given = true;
       for (const auto& t : Split(v)) {
         if (!ParseLong(t, &n) || n < 10) {
           std::cerr << "roomcat eval: bad tour length '" << t << "'\n";
@@ -772,10 +954,11 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
   }
   if (args.cache.empty()) args.cache = args.out / "cache";
   const std::vector<std::string> known = {"tour-length", "dictionary", "fusion",
-                                          "baselines"};
+                                          "baselines", "normalization"};
   if (std::find(known.begin(), known.end(), args.experiment) == known.end()) {
     std::cerr << "roomcat eval: unknown experiment '" << args.experiment
-              << "' (tour-length, dictionary, fusion, baselines)\n";
+              << "' (tour-length, dictionary, fusion, baselines, "
+                 "normalization)\n";
     return 2;
   }
   const CategorySet& categories = CategorySet::Default();
@@ -797,6 +980,8 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
     return RunTourLength(args, *rooms, categories, trainer, &pool);
   if (args.experiment == "fusion")
     return RunFusion(args, *rooms, categories, trainer, &pool);
+  if (args.experiment == "normalization")
+    return RunNormalization(args, *rooms, categories, trainer, &pool);
   return RunBaselines(args, *rooms, categories, &pool);
 }
 

@@ -4,6 +4,7 @@ roomcat_core_library(roomcat_core_eval
     features.cc
     folds.cc
     fusion_eval.cc
+    laser_variants.cc
     metrics.cc
     plots.cc
     psi_cache.cc

@@ -56,9 +56,29 @@ Result<std::vector<Distribution>> LaserTrainPredict(
     exemplars[present[i]] = chosen.members[i];
     total += static_cast<int>(chosen.members[i].size());
   }
+  // c_i of the calibrated eq. (8), from training LMVGs only.
+  std::vector<double> calibration(k, 1.0);
+  if (data.calibrate_per_category) {
+    for (int c = 0; c < k; ++c) {
+      if (exemplars[c].empty()) continue;
+      double sum = 0;
+      int64_t count = 0;
+      std::vector<double> row(exemplars[c].size());
+      for (learning::ElementId g : by_category[c]) {
+        RC_RETURN_IF_ERROR(data.psi->Affinities(g, exemplars[c], row));
+        for (size_t e = 0; e < row.size(); ++e) {
+          if (exemplars[c][e] == g) continue;
+          sum += row[e];
+          ++count;
+        }
+      }
+      if (count > 0 && sum > 0) calibration[c] = sum / count;
+    }
+  }
   if (stats) {
     stats->training_lmvgs = members.total();
     stats->exemplars = total;
+    stats->calibration = calibration;
   }
 
   std::vector<Distribution> out;
@@ -70,6 +90,7 @@ Result<std::vector<Distribution>> LaserTrainPredict(
       for (int c = 0; c < k; ++c) {
         psi[c].resize(exemplars[c].size());
         RC_RETURN_IF_ERROR(data.psi->Affinities(g, exemplars[c], psi[c]));
+        for (double& v : psi[c]) v /= calibration[c];
       }
       RC_ASSIGN_OR_RETURN(Distribution d,
                           categorize::LaserPartDistribution(psi));

@@ -33,11 +33,17 @@ struct LaserData {
   std::vector<int> graph_room;         // per LMVG: its room
   learning::AffinityProvider* psi =
       nullptr;  // over all LMVGs (ids = LMVG index)
+  // Per-category calibration of eq. (8): μ_i divided by c_i, the mean ψ
+  // between category i's training LMVGs and its exemplars (self-pairs
+  // excluded; training rooms only), so a category whose members are all
+  // alike does not win merely by being alike. Off = the paper's eq. (8).
+  bool calibrate_per_category = false;
 };
 
 struct LaserModelStats {
   int training_lmvgs = 0;
   int exemplars = 0;
+  std::vector<double> calibration;  // c_i per category (1 when off)
 };
 
 // Selects a dictionary from the LMVGs of `train_rooms` and returns the laser

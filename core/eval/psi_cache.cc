@@ -14,10 +14,12 @@
 namespace roomcat::eval {
 namespace {
 
+// The last magic byte is the format version.
 constexpr std::array<char, 8> kMagic = {'R', 'C',  'P',  'S',
-                                        'I', '\0', '\0', '\1'};
+                                        'I', '\0', '\0', '\2'};
 constexpr size_t kHeaderBytes = 16;
-constexpr size_t kRecordBytes = 28;
+constexpr size_t kPayloadBytes = 32;
+constexpr size_t kRecordBytes = kPayloadBytes + 4;
 
 void PutU64(unsigned char* p, uint64_t v) {
   for (int i = 0; i < 8; ++i) p[i] = static_cast<unsigned char>(v >> (8 * i));
@@ -31,28 +33,47 @@ uint32_t Crc(const unsigned char* p, size_t n) {
   return static_cast<uint32_t>(crc32(0L, p, static_cast<uInt>(n)));
 }
 
-void EncodeRecord(const PairKey& k, double psi, unsigned char* out) {
-  PutU64(out, k.lo);
-  PutU64(out + 8, k.hi);
+void PutF64(unsigned char* p, double v) {
   uint64_t bits;
-  std::memcpy(&bits, &psi, sizeof bits);
-  PutU64(out + 16, bits);
-  const uint32_t crc = Crc(out, 24);
-  for (int i = 0; i < 4; ++i)
-    out[24 + i] = static_cast<unsigned char>(crc >> (8 * i));
+  std::memcpy(&bits, &v, sizeof bits);
+  PutU64(p, bits);
+}
+double GetF64(const unsigned char* p) {
+  const uint64_t bits = GetU64(p);
+  double v;
+  std::memcpy(&v, &bits, sizeof v);
+  return v;
 }
 
-// False when the record's checksum or value is bad.
-bool DecodeRecord(const unsigned char* in, PairKey* k, double* psi) {
+void EncodeRecord(const PairKey& k, const PsiValue& v, unsigned char* out) {
+  PutU64(out, k.lo);
+  PutU64(out + 8, k.hi);
+  PutF64(out + 16, v.psi);
+  PutF64(out + 24, v.score);
+  const uint32_t crc = Crc(out, kPayloadBytes);
+  for (int i = 0; i < 4; ++i)
+    out[kPayloadBytes + i] = static_cast<unsigned char>(crc >> (8 * i));
+}
+
+// False when the record's checksum or values are bad.
+bool DecodeRecord(const unsigned char* in, PairKey* k, PsiValue* v) {
   uint32_t crc = 0;
   for (int i = 0; i < 4; ++i)
-    crc |= static_cast<uint32_t>(in[24 + i]) << (8 * i);
-  if (crc != Crc(in, 24)) return false;
+    crc |= static_cast<uint32_t>(in[kPayloadBytes + i]) << (8 * i);
+  if (crc != Crc(in, kPayloadBytes)) return false;
   k->lo = GetU64(in);
   k->hi = GetU64(in + 8);
-  const uint64_t bits = GetU64(in + 16);
-  std::memcpy(psi, &bits, sizeof bits);
-  return k->lo <= k->hi && std::isfinite(*psi);
+  v->psi = GetF64(in + 16);
+  v->score = GetF64(in + 24);
+  return k->lo <= k->hi && std::isfinite(v->psi) && std::isfinite(v->score);
+}
+
+// An earlier version of this format: same magic up to the version byte.
+bool IsOlderVersion(const unsigned char* header) {
+  return std::memcmp(header, kMagic.data(), kMagic.size() - 1) == 0 &&
+         header[kMagic.size() - 1] >= 1 &&
+         header[kMagic.size() - 1] <
+             static_cast<unsigned char>(kMagic[kMagic.size() - 1]);
 }
 
 struct FileCloser {
@@ -109,6 +130,18 @@ Result<PsiRecords> LoadPsiCache(const std::filesystem::path& path,
   size_t good = 0;
   if (size >= kHeaderBytes &&
       std::fread(header, 1, kHeaderBytes, f.get()) == kHeaderBytes) {
+    if (IsOlderVersion(header)) {
+      // Records without the raw score: recompute everything (the file is
+      // emptied below and rewritten with the current header).
+      f.reset();
+      rep.stale_version = true;
+      rep.dropped_bytes = static_cast<int64_t>(size);
+      std::filesystem::resize_file(path, 0, ec);
+      if (ec)
+        return DataLossError("cannot empty stale ψ cache " + path.string() +
+                             ": " + ec.message());
+      return records;
+    }
     if (std::memcmp(header, kMagic.data(), kMagic.size()) != 0) {
       return DataLossError(path.string() +
                            " is not a roomcat ψ cache (bad magic)");
@@ -122,9 +155,9 @@ Result<PsiRecords> LoadPsiCache(const std::filesystem::path& path,
     unsigned char rec[kRecordBytes];
     while (std::fread(rec, 1, kRecordBytes, f.get()) == kRecordBytes) {
       PairKey k;
-      double psi;
-      if (!DecodeRecord(rec, &k, &psi)) break;
-      records[k] = psi;
+      PsiValue v;
+      if (!DecodeRecord(rec, &k, &v)) break;
+      records[k] = v;
       good += kRecordBytes;
       ++rep.records;
     }
@@ -142,11 +175,13 @@ Result<PsiRecords> LoadPsiCache(const std::filesystem::path& path,
   return records;
 }
 
-Result<std::vector<double>> PsiMatrix(
-    const std::vector<uint64_t>& hashes, const PsiFn& psi,
-    const std::filesystem::path& path, uint64_t fingerprint,
-    const PsiCacheOptions& options, ThreadPool* pool,
-    const PsiProgress& progress, PsiMatrixReport* report) {
+Result<PsiMatrices> PsiMatrix(const std::vector<uint64_t>& hashes,
+                              const PsiFn& psi,
+                              const std::filesystem::path& path,
+                              uint64_t fingerprint,
+                              const PsiCacheOptions& options, ThreadPool* pool,
+                              const PsiProgress& progress,
+                              PsiMatrixReport* report) {
   RC_RETURN_IF_ERROR(options.Validate());
   PsiMatrixReport local;
   PsiMatrixReport& rep = report ? *report : local;
@@ -162,7 +197,7 @@ Result<std::vector<double>> PsiMatrix(
     for (int i = 0; i < n; ++i) {
       for (int j = i; j < n; ++j) {
         const PairKey k = MakePairKey(hashes[i], hashes[j]);
-        if (seen.emplace(k, 0.0).second) {
+        if (seen.emplace(k, PsiValue{}).second) {
           ++rep.pairs;
           if (records.count(k)) {
             ++rep.from_file;
@@ -203,12 +238,12 @@ Result<std::vector<double>> PsiMatrix(
       const size_t begin = g * group,
                    end = std::min(todo.size(), begin + group);
       std::vector<unsigned char> bytes((end - begin) * kRecordBytes);
-      std::vector<std::pair<PairKey, double>> values;
+      std::vector<std::pair<PairKey, PsiValue>> values;
       for (size_t t = begin; t < end; ++t) {
         auto [i, j] = todo[t];
-        Result<double> v = psi(i, j);
-        Status s = v.ok() && !std::isfinite(*v)
-                       ? InternalError("ψ is not finite")
+        Result<PsiValue> v = psi(i, j);
+        Status s = v.ok() && !(std::isfinite(v->psi) && std::isfinite(v->score))
+                       ? InternalError("ψ or its score is not finite")
                        : v.status();
         if (!s.ok()) {
           std::lock_guard<std::mutex> lock(mutex);
@@ -238,15 +273,20 @@ Result<std::vector<double>> PsiMatrix(
     RC_RETURN_IF_ERROR(first_error);
   }
 
-  std::vector<double> matrix(static_cast<size_t>(n) * n);
+  PsiMatrices out;
+  out.psi.resize(static_cast<size_t>(n) * n);
+  out.score.resize(static_cast<size_t>(n) * n);
   for (int i = 0; i < n; ++i) {
     for (int j = i; j < n; ++j) {
-      const double v = records.at(MakePairKey(hashes[i], hashes[j]));
-      matrix[static_cast<size_t>(i) * n + j] = v;
-      matrix[static_cast<size_t>(j) * n + i] = v;
+      const PsiValue& v = records.at(MakePairKey(hashes[i], hashes[j]));
+      for (size_t at :
+           {static_cast<size_t>(i) * n + j, static_cast<size_t>(j) * n + i}) {
+        out.psi[at] = v.psi;
+        out.score[at] = v.score;
+      }
     }
   }
-  return matrix;
+  return out;
 }
 
 }  // namespace roomcat::eval

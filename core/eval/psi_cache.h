@@ -5,11 +5,15 @@
 // every fold and experiment (SPEC §11), persisted so that an interrupted run
 // resumes where it stopped.
 //
-// File format (little-endian): an 8-byte magic "RCPSI\0\0\1", the 64-bit
-// fingerprint of the ψ definition (matching options), then fixed-size records
-// {u64 hash_lo, u64 hash_hi, f64 psi, u32 crc32 of the preceding 24 bytes},
-// keyed by the two graphs' content hashes (lmvg_hash.h) in ascending order, so
-// a record stays valid whatever order or subset of graphs asks for it.
+// File format version 2 (little-endian): an 8-byte magic "RCPSI\0\0\2", the
+// 64-bit fingerprint of the ψ definition (matching options), then fixed-size
+// records {u64 hash_lo, u64 hash_hi, f64 psi, f64 score, u32 crc32 of the
+// preceding 32 bytes}, keyed by the two graphs' content hashes (lmvg_hash.h)
+// in ascending order, so a record stays valid whatever order or subset of
+// graphs asks for it. `score` is the raw matching score x*ᵀ M x*, so that
+// every normalisation of ψ (matching::PsiNormalization) can be derived from
+// the cache without matching again. Version 1 files (magic ...\1, records
+// without score) are stale: they are emptied and recomputed.
 // Records are appended and flushed in small groups. On load, the file is read
 // up to the first short or corrupt record; everything from there on is cut
 // off and recomputed: a torn write can cost work, never a wrong ψ.
@@ -33,8 +37,9 @@ struct PsiCacheOptions {
 };
 
 struct PsiCacheLoadReport {
-  int64_t records = 0;        // valid records read
-  int64_t dropped_bytes = 0;  // torn or corrupt tail cut off
+  int64_t records = 0;         // valid records read
+  int64_t dropped_bytes = 0;   // torn or corrupt tail cut off
+  bool stale_version = false;  // an older format: emptied, recomputed
 };
 
 struct PsiMatrixReport {
@@ -59,12 +64,22 @@ struct PairKeyHash {
   }
 };
 PairKey MakePairKey(uint64_t a, uint64_t b);
-using PsiRecords = std::unordered_map<PairKey, double, PairKeyHash>;
+// One pair's cached values: ψ as defined by the fingerprinted options, and
+// the raw score it was normalised from.
+struct PsiValue {
+  double psi = 0;
+  double score = 0;
+  friend bool operator==(const PsiValue& a, const PsiValue& b) {
+    return a.psi == b.psi && a.score == b.score;
+  }
+};
+using PsiRecords = std::unordered_map<PairKey, PsiValue, PairKeyHash>;
 
 // The file's records. NOT_FOUND-free: a missing file is an empty cache.
 // FAILED_PRECONDITION when the file belongs to another fingerprint (its
 // name should differ; see PsiCacheFileName); DATA_LOSS when the header is
-// unreadable garbage. Cuts a torn tail off the file (the file shrinks).
+// unreadable garbage. Cuts a torn tail off the file (the file shrinks); an
+// older format version is emptied (report->stale_version).
 Result<PsiRecords> LoadPsiCache(const std::filesystem::path& path,
                                 uint64_t fingerprint,
                                 PsiCacheLoadReport* report);
@@ -72,20 +87,28 @@ Result<PsiRecords> LoadPsiCache(const std::filesystem::path& path,
 // "psi-<fingerprint hex>.bin": different ψ definitions never share a file.
 std::string PsiCacheFileName(uint64_t fingerprint);
 
-// ψ(i, j) of elements i, j (indices into `hashes`); must be thread-safe.
-using PsiFn = std::function<Result<double>(int, int)>;
+// ψ and score of elements i, j (indices into `hashes`); must be
+// thread-safe. Both must be finite.
+using PsiFn = std::function<Result<PsiValue>(int, int)>;
 // (pairs done, pairs to do) after each flushed group.
 using PsiProgress = std::function<void(int64_t, int64_t)>;
 
-// The full n×n ψ matrix (row-major, symmetric; diagonal included) of the
-// elements with the given content hashes: pairs found in `path` are read,
-// the others computed on `pool` (null: calling thread) and appended.
-// Equal hashes are one graph (ψ computed once).
-Result<std::vector<double>> PsiMatrix(
-    const std::vector<uint64_t>& hashes, const PsiFn& psi,
-    const std::filesystem::path& path, uint64_t fingerprint,
-    const PsiCacheOptions& options, ThreadPool* pool,
-    const PsiProgress& progress = nullptr, PsiMatrixReport* report = nullptr);
+struct PsiMatrices {
+  std::vector<double> psi;    // n×n, row-major, symmetric, diagonal included
+  std::vector<double> score;  // the same layout: the raw scores
+};
+
+// The full n×n ψ and score matrices of the elements with the given content
+// hashes: pairs found in `path` are read, the others computed on `pool`
+// (null: calling thread) and appended. Equal hashes are one graph (ψ
+// computed once).
+Result<PsiMatrices> PsiMatrix(const std::vector<uint64_t>& hashes,
+                              const PsiFn& psi,
+                              const std::filesystem::path& path,
+                              uint64_t fingerprint,
+                              const PsiCacheOptions& options, ThreadPool* pool,
+                              const PsiProgress& progress = nullptr,
+                              PsiMatrixReport* report = nullptr);
 
 }  // namespace roomcat::eval
 

@@ -8,3 +8,9 @@ add_dependencies(roomcat_cli_test roomcatd roomcat)
 roomcat_add_test(roomcat_load_command_test
   SOURCES load_command_test.cc
   DEPS roomcat_cli_load roomcat_server_lib roomcat_core_sensor)
+# `roomcat eval` in process on a tiny generated dataset (issue 8).
+if(TARGET roomcat_cli_eval)
+  roomcat_add_test(roomcat_eval_command_test
+    SOURCES eval_command_test.cc
+    DEPS roomcat_cli_eval roomcat_core_sim)
+endif()

@@ -2,6 +2,7 @@ roomcat_add_test(roomcat_core_eval_test
   SOURCES
     cross_validation_test.cc
     folds_test.cc
+    laser_variants_test.cc
     metrics_test.cc
     psi_cache_test.cc
-  DEPS roomcat_core_eval)
+  DEPS roomcat_core_eval roomcat_testing_lmvg)

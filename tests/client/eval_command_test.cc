@@ -1,0 +1,114 @@
+// `roomcat eval` end to end on a tiny generated dataset (issue 8): the
+// command builds features, cross-validates, writes its report, and a second
+// run reads every ψ pair back from the cache instead of matching again.
+
+#include "client/eval_command.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/sim/dataset_builder.h"
+#include "tests/testing/temp_dir.h"
+
+namespace roomcat::client {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ReadAll(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// 12 procedural rooms (2 per category), one 40-scan tour each, no images.
+fs::path TinyDataset(const fs::path& root) {
+  sim::DatasetBuildOptions o;
+  o.preset = "procedural";
+  o.seed = 3;
+  o.out = root / "dataset";
+  o.images = "none";
+  o.rooms_per_category = 2;
+  o.threads = 1;
+  o.simulation.min_tours = o.simulation.max_tours = 1;
+  o.simulation.tour.scans_per_tour = 40;
+  auto m = sim::BuildDataset(o);
+  EXPECT_TRUE(m.ok()) << m.status().ToString();
+  return o.out;
+}
+
+std::vector<fs::path> PsiFiles(const fs::path& cache) {
+  std::vector<fs::path> out;
+  for (const auto& e : fs::directory_iterator(cache)) {
+    if (e.path().filename().string().rfind("psi-", 0) == 0)
+      out.push_back(e.path());
+  }
+  return out;
+}
+
+TEST(EvalCommandTest, NormalizationReportsHonestFiguresAndReusesTheCache) {
+  testing::TempDir dir;
+  const fs::path data = TinyDataset(dir.path());
+  const fs::path out = dir.path() / "report", cache = dir.path() / "cache";
+  const std::vector<std::string> args = {"--dataset",
+                                         data.string(),
+                                         "--experiment",
+                                         "normalization",
+                                         "--out",
+                                         out.string(),
+                                         "--cache-dir",
+                                         cache.string(),
+                                         "--tour-lengths",
+                                         "40",
+                                         "--no-vision",
+                                         "--threads",
+                                         "1",
+                                         "--inner-folds",
+                                         "3"};
+  ASSERT_EQ(RunEvalCommand(args), 0);
+  const std::string report = ReadAll(out / "report.md");
+  EXPECT_NE(report.find("## Honest figures"), std::string::npos) << report;
+  EXPECT_NE(report.find("a priori: product"), std::string::npos);
+  EXPECT_NE(report.find("inner CV"), std::string::npos);
+  for (const char* v : {"product", "min", "product+cal", "min+cal"})
+    EXPECT_TRUE(fs::exists(out / ("laser_" + std::string(v) + ".svg"))) << v;
+  EXPECT_TRUE(fs::exists(out / "predictions.tsv"));
+  // The cached ψ is the product normalisation of the cached score.
+  EXPECT_NE(report.find("by at most 0."), std::string::npos);
+  const auto files = PsiFiles(cache);
+  ASSERT_EQ(files.size(), 1u);
+  const auto size = fs::file_size(files[0]);
+
+  // Second run: same answer, nothing matched again, the cache unchanged.
+  const fs::path out2 = dir.path() / "report2";
+  std::vector<std::string> again = args;
+  again[5] = out2.string();
+  ASSERT_EQ(RunEvalCommand(again), 0);
+  const std::string report2 = ReadAll(out2 / "report.md");
+  EXPECT_NE(report2.find("(0 computed now)"), std::string::npos) << report2;
+  EXPECT_EQ(fs::file_size(files[0]), size);
+  EXPECT_EQ(ReadAll(out / "predictions.tsv"),
+            ReadAll(out2 / "predictions.tsv"));
+}
+
+TEST(EvalCommandTest, BadArgumentsAreRefusedNamingTheProblem) {
+  testing::TempDir dir;
+  EXPECT_EQ(RunEvalCommand(
+                {"--dataset", "x", "--out", "y", "--experiment", "nonsense"}),
+            2);
+  EXPECT_EQ(RunEvalCommand({"--dataset", "x"}), 2);  // no --out / --experiment
+  // A dataset directory that is not one: a failure, not a crash.
+  EXPECT_EQ(RunEvalCommand({"--dataset", (dir.path() / "none").string(),
+                            "--out", (dir.path() / "o").string(),
+                            "--experiment", "dictionary", "--no-vision"}),
+            1);
+}
+
+}  // namespace
+}  // namespace roomcat::client
