@@ -4,7 +4,7 @@
 add_library(roomcat_client roomcat_client.cc)
 roomcat_target_defaults(roomcat_client)
 target_link_libraries(roomcat_client PUBLIC roomcat_proto roomcat_core_common gRPC::grpc++
-                      PRIVATE OpenSSL::Crypto)
+                      PRIVATE roomcat_sha256)
 
 add_executable(roomcat main.cc cli_commands.cc server_commands.cc)
 # The progress bar lives in a tiny library every command group shares.

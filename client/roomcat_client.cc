@@ -5,7 +5,7 @@
 #include <sstream>
 #include <thread>
 
-#include <openssl/evp.h>
+#include "storage/sha256.h"
 
 namespace roomcat::client {
 
@@ -112,23 +112,6 @@ Result<v1::ServerInfo> RoomcatClient::GetServerInfo() {
   return info;
 }
 
-namespace {
-
-std::string Sha256Hex(const std::string& bytes) {
-  unsigned char digest[EVP_MAX_MD_SIZE];
-  unsigned int n = 0;
-  EVP_Digest(bytes.data(), bytes.size(), digest, &n, EVP_sha256(), nullptr);
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string out;
-  for (unsigned int i = 0; i < n; ++i) {
-    out.push_back(kHex[digest[i] >> 4]);
-    out.push_back(kHex[digest[i] & 0xf]);
-  }
-  return out;
-}
-
-}  // namespace
-
 Result<v1::ListDictionariesResponse> RoomcatClient::ListDictionaries() {
   v1::ListDictionariesResponse response;
   auto ctx = NewContext();
@@ -173,7 +156,7 @@ Result<std::pair<v1::DictionaryInfo, std::string>> RoomcatClient::ExportDictiona
   const grpc::Status s = reader->Finish();
   if (!s.ok()) return CallError(s, "ExportDictionary");
   if (!last) return DataLossError("export ended before its last chunk");
-  if (Sha256Hex(bytes) != info.content_sha256()) {
+  if (storage::Sha256Hex(bytes) != info.content_sha256()) {
     return DataLossError("exported dictionary does not match its sha256 " +
                          info.content_sha256());
   }
@@ -193,7 +176,7 @@ Result<v1::DictionaryInfo> RoomcatClient::ImportDictionary(const std::string& by
     if (offset == 0) {
       *chunk.mutable_info() = announced;
       if (announced.content_sha256().empty()) {
-        chunk.mutable_info()->set_content_sha256(Sha256Hex(bytes));
+        chunk.mutable_info()->set_content_sha256(storage::Sha256Hex(bytes));
       }
     }
     const std::size_t n = std::min<std::size_t>(chunk_bytes, bytes.size() - offset);

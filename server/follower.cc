@@ -4,6 +4,7 @@
 #include <chrono>
 #include <random>
 
+#include "core/common/clock.h"
 #include "core/common/logging.h"
 #include "roomcat/v1/session.pb.h"
 
@@ -12,12 +13,6 @@ namespace {
 
 // Sessions forwarded per round (each is one UploadSession call).
 constexpr int kForwardBatch = 16;
-
-int64_t NowUnixMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 }  // namespace
 
@@ -114,8 +109,15 @@ Status Follower::FollowOnce(bool* connected) {
   // upstream's active version.
   RC_ASSIGN_OR_RETURN(v1::ListDictionariesResponse list, upstream_->ListDictionaries());
   *connected = true;
+  // Our versions by content, read once per connection and kept current by
+  // Sync (only this thread imports into the store on a follower).
+  LocalVersions local;
+  {
+    RC_ASSIGN_OR_RETURN(std::vector<v1::DictionaryInfo> stored, registry_->store()->List());
+    for (const auto& l : stored) local[l.content_sha256()] = l.version();
+  }
   for (const v1::DictionaryInfo& info : list.dictionaries()) {
-    RC_RETURN_IF_ERROR(Sync(info, /*activate=*/false));
+    RC_RETURN_IF_ERROR(Sync(info, /*activate=*/false, &local));
   }
   grpc::ClientContext ctx;
   {
@@ -130,7 +132,7 @@ Status Follower::FollowOnce(bool* connected) {
       [&](const v1::DictionaryEvent& e) {
         const bool activate = e.kind() == v1::DictionaryEvent::ACTIVATED ||
                               e.kind() == v1::DictionaryEvent::CURRENT;
-        failure = Sync(e.info(), activate);
+        failure = Sync(e.info(), activate, &local);
         return failure.ok();  // a failed import reconnects and catches up
       },
       &ctx);
@@ -144,15 +146,12 @@ Status Follower::FollowOnce(bool* connected) {
   return stream;
 }
 
-Status Follower::Sync(const v1::DictionaryInfo& info, bool activate) {
+Status Follower::Sync(const v1::DictionaryInfo& info, bool activate, LocalVersions* local) {
   if (info.version().empty()) return Status::Ok();
   // Versions are content-addressed across servers: the local version number
   // may differ, the sha256 does not.
-  RC_ASSIGN_OR_RETURN(std::vector<v1::DictionaryInfo> local, registry_->store()->List());
   std::string version;
-  for (const auto& l : local) {
-    if (l.content_sha256() == info.content_sha256()) version = l.version();
-  }
+  if (auto it = local->find(info.content_sha256()); it != local->end()) version = it->second;
   if (version.empty()) {
     RC_ASSIGN_OR_RETURN(auto exported, upstream_->ExportDictionary(info.version()));
     storage::PutDictionaryOptions put;
@@ -160,6 +159,7 @@ Status Follower::Sync(const v1::DictionaryInfo& info, bool activate) {
     RC_ASSIGN_OR_RETURN(v1::DictionaryInfo stored,
                         registry_->PutSerialized(exported.second, info.content_sha256(), put));
     version = stored.version();
+    (*local)[info.content_sha256()] = version;
     Logger("server")->info("imported upstream {} as {} ({})", info.version(), version,
                            info.content_sha256().substr(0, 12));
     std::lock_guard<std::mutex> lock(mutex_);

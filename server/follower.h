@@ -16,6 +16,7 @@
 
 #include <condition_variable>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -64,8 +65,12 @@ class Follower {
   void ForwardLoop();
   // One watch stream from connect to end: OK only on shutdown.
   Status FollowOnce(bool* connected);
-  // Makes the upstream `info` present here; activates it when `activate`.
-  Status Sync(const v1::DictionaryInfo& info, bool activate);
+  // Content sha256 -> our version of that dictionary.
+  using LocalVersions = std::map<std::string, std::string>;
+  // Makes the upstream `info` present here (importing it if no local version
+  // has its content, and recording the import in `local`); activates it when
+  // `activate`.
+  Status Sync(const v1::DictionaryInfo& info, bool activate, LocalVersions* local);
   // Forwards what is pending; the number forwarded.
   Result<int> ForwardPending();
   // Waits `seconds` or until shutdown; false on shutdown.

@@ -12,6 +12,7 @@
 #include <prometheus/text_serializer.h>
 
 #include "core/common/logging.h"
+#include "core/common/status.h"
 
 namespace roomcat::server {
 namespace {
@@ -24,16 +25,6 @@ const prometheus::Histogram::BucketBoundaries& LatencyBuckets() {
   static const auto* const kBuckets = new prometheus::Histogram::BucketBoundaries{
       0.001, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1, 2.5, 5, 10, 30, 60, 120, 300};
   return *kBuckets;
-}
-
-const char* CodeName(int code) {
-  static const char* const kNames[] = {
-      "OK",        "CANCELLED",          "UNKNOWN",           "INVALID_ARGUMENT",
-      "DEADLINE_EXCEEDED", "NOT_FOUND",  "ALREADY_EXISTS",    "PERMISSION_DENIED",
-      "RESOURCE_EXHAUSTED", "FAILED_PRECONDITION", "ABORTED", "OUT_OF_RANGE",
-      "UNIMPLEMENTED", "INTERNAL",       "UNAVAILABLE",       "DATA_LOSS",
-      "UNAUTHENTICATED"};
-  return code >= 0 && code <= 16 ? kNames[code] : "UNKNOWN";
 }
 
 prometheus::MetricFamily Gauge(std::string name, std::string help, double value,
@@ -153,7 +144,8 @@ Result<std::unique_ptr<ServerMetrics>> ServerMetrics::Start(const std::string& a
 ServerMetrics::~ServerMetrics() = default;
 
 void ServerMetrics::ObserveRpc(const std::string& method, int code, double seconds) {
-  requests_->Add({{"method", method}, {"code", CodeName(code)}}).Increment();
+  const std::string code_name(StatusCodeName(static_cast<StatusCode>(code)));
+  requests_->Add({{"method", method}, {"code", code_name}}).Increment();
   durations_->Add({{"method", method}}, LatencyBuckets()).Observe(seconds);
 }
 

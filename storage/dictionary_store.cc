@@ -5,17 +5,12 @@
 #include <google/protobuf/io/coded_stream.h>
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
+#include "core/common/clock.h"
 #include "core/common/logging.h"
 #include "storage/sha256.h"
 
 namespace roomcat::storage {
 namespace {
-
-int64_t NowUnixMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 v1::DictionaryInfo DescribeContent(const v1::Dictionary& d, const std::string& bytes,
                                    const std::string& sha) {
