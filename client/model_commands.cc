@@ -318,11 +318,16 @@ int RunRetrain(const ClientOptions& options, const std::vector<std::string>& arg
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--activate") {
       request.set_activate(true);
+    } else if (args[i] == "--from-scratch") {
+      request.set_from_scratch(true);
     } else if (args[i] == "--category" && i + 1 < args.size()) {
       request.add_categories(args[++i]);
     } else {
       std::cerr << "roomcat retrain: bad argument '" << args[i]
-                << "'\nusage: roomcat retrain [--activate] [--category NAME]...\n";
+                << "'\nusage: roomcat retrain [--activate] [--from-scratch] [--category NAME]...\n"
+                   "  Default: incremental, learns the stored sessions the active dictionary has\n"
+                   "  not seen on top of it (mini-batch MCABE). --from-scratch relearns every\n"
+                   "  stored session (new vocabulary too); --category limits the sessions used.\n";
       return kExitUsage;
     }
   }

@@ -90,7 +90,9 @@ forwarded() {
 wait_for 60 forwarded || fail "replica1 did not forward its $uploaded sessions"
 echo "[fleet]    replica1 forwarded all $uploaded uploaded sessions to the registry"
 t0=$(now)
-rc registry retrain --activate >"$work/retrain1.txt" || fail "retrain on the registry"
+# The uploaded rooms are the ones d1 was trained on: an incremental retrain
+# would have nothing new to learn, so these retrains relearn from scratch.
+rc registry retrain --from-scratch --activate >"$work/retrain1.txt" || fail "retrain on the registry"
 t1=$(now)
 wait_for 60 same_active replica1 || fail "replica1 did not follow the retrain"
 wait_for 60 same_active replica2 || fail "replica2 did not follow the retrain"
@@ -134,10 +136,10 @@ kill_registry_during() {
   rc registry dict list | grep '^v' >"$work/versions.after" || fail "store did not open after kill -9 mid-$what"
   diff -u "$work/versions.before" "$work/versions.after" || fail "versions changed across a killed $what"
 }
-kill_registry_during retrain 1 retrain
+kill_registry_during retrain 1 retrain --from-scratch
 # The stored sessions are all there: a retrain on them says what it used,
 # the same as before the kill.
-rc registry retrain >"$work/retrain2.txt" || fail "retrain after the restart"
+rc registry retrain --from-scratch >"$work/retrain2.txt" || fail "retrain after the restart"
 before=$(grep -o 'trained on [0-9]* sessions' "$work/retrain1.txt" | tail -1)
 after=$(grep -o 'trained on [0-9]* sessions' "$work/retrain2.txt" | tail -1)
 [ "$before" = "$after" ] || fail "training data changed across the kill: '$before' vs '$after'"

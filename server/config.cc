@@ -8,6 +8,7 @@
 #include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
 
+#include "core/common/categories.h"
 #include "core/common/options.h"
 
 namespace roomcat::server {
@@ -111,6 +112,7 @@ void ApplyDefaults(v1::ServerOptions* o) {
   auto* g = o->mutable_learning();
   if (!g->has_batch_size()) g->set_batch_size(2000);
   if (!g->has_max_dictionary_size()) g->set_max_dictionary_size(5000);
+  if (!g->has_max_laser_exemplars()) g->set_max_laser_exemplars(400);
   if (!g->has_seed()) g->set_seed(1);
 }
 
@@ -182,7 +184,11 @@ Status ValidateServerOptions(const v1::ServerOptions& o) {
       CheckRange("vision.min_side_ratio", v.min_side_ratio(), 0, 1),
       CheckRange("vision.max_overlap", v.max_overlap(), 0, 1),
       CheckMin("learning.batch_size", g.batch_size(), 2),
-      CheckMin("learning.max_dictionary_size", g.max_dictionary_size(), 1),
+      // At least one exemplar per category.
+      CheckMin("learning.max_dictionary_size", g.max_dictionary_size(),
+               CategorySet::Default().size()),
+      CheckMin("learning.max_laser_exemplars", g.max_laser_exemplars(),
+               CategorySet::Default().size()),
   });
 }
 

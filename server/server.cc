@@ -66,6 +66,8 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
   trainer.vision_batching.batch_size = options.learning().batch_size();
   trainer.vision_batching.seed = options.learning().seed();
   trainer.laser_mcabe.seed = options.learning().seed();
+  trainer.max_vision_exemplars = options.learning().max_dictionary_size();
+  trainer.max_laser_exemplars = options.learning().max_laser_exemplars();
   self->retrainer_ = std::make_unique<Retrainer>(self->training_.get(), self->registry_.get(),
                                                  trainer, self->compute_.get());
   RC_RETURN_IF_ERROR(self->registry_->LoadActiveFromStore().WithContext(

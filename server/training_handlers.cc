@@ -1,21 +1,16 @@
 #include "server/training_handlers.h"
 
-#include <chrono>
+#include <algorithm>
 #include <deque>
 #include <map>
 
+#include "core/common/clock.h"
 #include "core/common/logging.h"
 #include "core/sensor/sensor_proto.h"
 #include "server/status_mapping.h"
 
 namespace roomcat::server {
 namespace {
-
-int64_t NowUnixMs() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 // Collects one labelled session; stores it whole at the end, in one
 // transaction (or not at all).
@@ -326,16 +321,46 @@ grpc::ServerWriteReactor<v1::RetrainProgress>* Retrainer::NewReactor(
         }
         rooms.push_back({&s, c});
       }
+      // Incremental (the default): learn the sessions the active dictionary
+      // has not seen on top of it. From scratch: relearn everything stored.
+      const std::shared_ptr<const LoadedDictionary> active = registry_->Active();
+      const bool incremental = !request.from_scratch() && active != nullptr;
+      const categorize::RoomModel* current = incremental ? &active->runtime->model() : nullptr;
+      if (current != nullptr && !(current->categories == categories)) {
+        return FailedPreconditionError("the active dictionary " + active->info.version() +
+                                       " has other categories than this server: retrain "
+                                       "from scratch");
+      }
+      if (current != nullptr) {
+        const auto& seen = current->training_sessions;
+        std::erase_if(rooms, [&](const categorize::TrainingRoom& r) {
+          return std::binary_search(seen.begin(), seen.end(), r.session->session_id);
+        });
+        if (rooms.empty()) {
+          return FailedPreconditionError(
+              "no stored training session is new to the active dictionary " +
+              active->info.version() + (request.categories().empty() ? "" : " in these categories") +
+              ": upload new labelled sessions, or retrain from scratch to relearn the stored ones");
+        }
+      }
+      if (rooms.empty()) {
+        return FailedPreconditionError("no stored training session is in the requested categories");
+      }
+      auto report_progress = [&](std::string_view stage, double f) {
+        progress(std::string(stage), 0.05 + 0.9 * f);
+      };
+      categorize::TrainingReport report;
       RC_ASSIGN_OR_RETURN(
           categorize::RoomModel model,
-          categorize::TrainModel(rooms, categories, options_, compute_,
-                                 [&](std::string_view stage, double f) {
-                                   progress(std::string(stage), 0.05 + 0.9 * f);
-                                 },
-                                 /*report=*/nullptr, cancelled));
+          current != nullptr
+              ? categorize::UpdateModel(*current, rooms, options_, compute_, report_progress,
+                                        &report, cancelled)
+              : categorize::TrainModel(rooms, categories, options_, compute_, report_progress,
+                                       &report, cancelled));
       // Cancelled after the last check: still store nothing.
       if (cancelled()) return CancelledError("training cancelled");
-      const std::string parent = registry_->ActiveVersion();
+      // The parent is the version learned on (incremental) or replaced.
+      const std::string parent = active ? active->info.version() : std::string();
       RC_ASSIGN_OR_RETURN(auto info, registry_->Put(categorize::ModelToProto(model),
                                                     {.parent_version = parent,
                                                      .origin = "retrain"}));
@@ -344,20 +369,30 @@ grpc::ServerWriteReactor<v1::RetrainProgress>* Retrainer::NewReactor(
       last.set_stage("store");
       last.set_fraction(1.0);
       last.set_new_version(info.version());
-      last.set_message("trained on " + std::to_string(rooms.size()) + " sessions" +
-                       (request.activate() ? "; active" : ""));
+      last.set_message(
+          (incremental ? "incremental on " + active->info.version() + ": trained on " +
+                             std::to_string(rooms.size()) + " new sessions"
+                       : "trained on " + std::to_string(rooms.size()) + " sessions") +
+          " (" + std::to_string(report.laser_exemplars) + " laser, " +
+          std::to_string(report.vision_exemplars) + " vision exemplars)" +
+          (request.activate() ? "; active" : ""));
       return last;
     };
     auto result = run();
+    if (!result.ok()) Logger("server")->warn("retrain failed: {}", result.status().ToString());
+    {
+      // Free the retrainer before the caller hears the outcome, so a call it
+      // makes next is not refused as "already running". A new run joins
+      // this thread, which only has the two lines below left.
+      std::lock_guard<std::mutex> lock(mutex_);
+      running_ = false;
+    }
     if (result.ok()) {
       reactor->Send(std::move(*result), true);
     } else {
-      Logger("server")->warn("retrain failed: {}", result.status().ToString());
       reactor->Send({}, true, result.status());
     }
     reactor->WorkerFinished();
-    std::lock_guard<std::mutex> lock(mutex_);
-    running_ = false;
   });
   return reactor;
 }

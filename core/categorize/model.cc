@@ -1,5 +1,7 @@
 #include "core/categorize/model.h"
 
+#include <algorithm>
+
 #include "core/common/options.h"
 
 #include "core/laser/vocabulary_proto.h"
@@ -65,6 +67,10 @@ Result<RoomModel> ModelFromProto(const v1::Dictionary& d) {
   }
   m.feature_extractor = d.feature_extractor();
   m.laser_weight = d.laser_weight();
+  m.training_sessions.assign(d.training_sessions().begin(), d.training_sessions().end());
+  std::sort(m.training_sessions.begin(), m.training_sessions.end());
+  m.training_sessions.erase(std::unique(m.training_sessions.begin(), m.training_sessions.end()),
+                            m.training_sessions.end());
   return m;
 }
 
@@ -92,6 +98,7 @@ v1::Dictionary ModelToProto(const RoomModel& m) {
   d.set_vision_temperature(m.vision.temperature);
   d.set_feature_extractor(m.feature_extractor);
   d.set_laser_weight(m.laser_weight);
+  for (const std::string& id : m.training_sessions) d.add_training_sessions(id);
   return d;
 }
 

@@ -34,6 +34,9 @@ struct RoomModel {
   vision::VisionDictionary vision;           // empty exemplars: no vision modality
   std::string feature_extractor;             // FeatureExtractor::name() the features came from
   double laser_weight = 0.88;                // w of eq. (9), paper §7.3.3
+  // Session ids of the rooms learned from (sorted, unique): what an
+  // incremental retrain has already seen.
+  std::vector<std::string> training_sessions;
 
   bool has_laser() const { return !laser_exemplars.empty(); }
   bool has_vision() const;

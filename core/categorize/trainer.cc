@@ -41,16 +41,6 @@ Result<learning::CategoryMembers> SelectDictionary(DictionaryMethod method,
   return InternalError("unknown dictionary method");
 }
 
-namespace {
-
-// Categories present among `labels`, and the element ids of each.
-Result<learning::CategoryMembers> Members(const std::vector<CategoryId>& labels,
-                                          const CategorySet& categories) {
-  return learning::GroupByCategory(labels, categories);
-}
-
-}  // namespace
-
 const char* DictionaryMethodName(DictionaryMethod m) {
   switch (m) {
     case DictionaryMethod::kGreedy: return "greedy";
@@ -80,8 +70,229 @@ Status TrainerOptions::Validate() const {
   RC_RETURN_IF_ERROR(vision_batching.Validate());
   if (vocabulary_scan_stride < 1) return InvalidArgumentError("vocabulary_scan_stride must be >= 1");
   if (max_images_per_room < 0) return InvalidArgumentError("max_images_per_room must be >= 0");
+  RC_RETURN_IF_ERROR(CheckPositive("max_laser_exemplars", max_laser_exemplars));
+  RC_RETURN_IF_ERROR(CheckPositive("max_vision_exemplars", max_vision_exemplars));
   return CheckRange("laser_weight", laser_weight, 0, 1);
 }
+
+namespace {
+
+// The parts of one modality being learned: elements 0..n-1 of an affinity
+// provider, with the category of each.
+struct LabelledGraphs {
+  std::vector<lmvg::Graph> graphs;
+  std::vector<CategoryId> labels;
+};
+
+struct LabelledParts {
+  std::vector<vision::FeatureMatrix> image_features;  // per used image
+  std::vector<CategoryId> image_labels;               // per used image
+  std::vector<std::vector<float>> vectors;            // per part, all images
+  std::vector<CategoryId> labels;                     // per part
+  std::vector<int64_t> image;                         // per part: its image
+};
+
+// Shared plumbing of TrainModel and UpdateModel: progress, cancellation.
+struct Run {
+  const TrainingProgress& progress;
+  const TrainingCancelled& cancelled;
+  void Tell(std::string_view stage, double f) const {
+    if (progress) progress(stage, f);
+  }
+  bool Stop() const { return cancelled && cancelled(); }
+};
+
+Status Cancelled() { return CancelledError("training cancelled"); }
+
+// Ids of category c's elements among `labels`, for every category (a
+// category may be empty).
+learning::CategoryMembers MembersOf(const std::vector<CategoryId>& labels,
+                                    const CategorySet& categories, int first_id = 0) {
+  learning::CategoryMembers m;
+  m.members.resize(categories.size());
+  for (int c = 0; c < categories.size(); ++c) m.names.push_back(categories.name(c));
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    m.members[labels[i]].push_back(first_id + static_cast<learning::ElementId>(i));
+  }
+  return m;
+}
+
+bool EveryCategoryHas(const learning::CategoryMembers& m) {
+  return std::all_of(m.members.begin(), m.members.end(),
+                     [](const auto& ids) { return !ids.empty(); });
+}
+
+// Step 2 of training: one LMVG per short tour, rooms in parallel, over
+// `vocabulary`. Progress runs from `from` to `to`.
+Result<LabelledGraphs> BuildLmvgs(const std::vector<TrainingRoom>& rooms,
+                                  const laser::Vocabulary& vocabulary,
+                                  const TrainerOptions& options, ThreadPool* pool, const Run& run,
+                                  double from, double to) {
+  LabelledGraphs out;
+  if (vocabulary.empty()) return out;
+  std::vector<std::vector<lmvg::Graph>> room_graphs(rooms.size());
+  std::vector<Status> room_status(rooms.size());
+  std::mutex progress_mutex;
+  int rooms_done = 0;
+  ParallelFor(pool, rooms.size(), [&](std::size_t r) {
+    if (run.Stop()) return;
+    auto tours = laser::BuildSessionLmvgs(*rooms[r].session, vocabulary, options.runtime.pipeline);
+    if (!tours.ok()) {
+      room_status[r] = tours.status().WithContext("room " + rooms[r].session->session_id);
+      return;
+    }
+    for (auto& t : *tours) room_graphs[r].push_back(std::move(t.graph));
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    ++rooms_done;
+    run.Tell("lmvg", from + (to - from) * rooms_done / static_cast<double>(rooms.size()));
+  });
+  for (const Status& s : room_status) RC_RETURN_IF_ERROR(s);
+  if (run.Stop()) return Cancelled();
+  for (std::size_t r = 0; r < rooms.size(); ++r) {
+    for (auto& g : room_graphs[r]) {
+      out.graphs.push_back(std::move(g));
+      out.labels.push_back(rooms[r].category);
+    }
+  }
+  return out;
+}
+
+// ψ between LMVGs (SPEC §7) as an affinity provider, polling cancellation.
+Result<std::unique_ptr<learning::FunctionAffinityProvider>> LaserAffinities(
+    const std::vector<const lmvg::Graph*>& graphs, const TrainerOptions& options,
+    ThreadPool* pool, const Run& run, std::shared_ptr<matching::BatchMatcher>* matcher_out,
+    std::shared_ptr<std::vector<matching::HashedGraph>>* hashed_out) {
+  RC_ASSIGN_OR_RETURN(auto fast, matching::MakeFastMatcher(options.runtime.matching));
+  auto batch = std::make_shared<matching::BatchMatcher>(
+      std::shared_ptr<const matching::GraphMatcher>(std::move(fast)), options.runtime.batch,
+      nullptr);
+  auto hashed = std::make_shared<std::vector<matching::HashedGraph>>();
+  for (const lmvg::Graph* g : graphs) hashed->push_back(matching::Hashed(*g));
+  *matcher_out = batch;
+  *hashed_out = hashed;
+  const Run* r = &run;
+  return learning::FunctionAffinityProvider::Create(
+      static_cast<int>(graphs.size()),
+      [batch, hashed, r](learning::ElementId a, learning::ElementId b) -> Result<double> {
+        if (r->Stop()) return Cancelled();
+        return batch->Psi((*hashed)[a], (*hashed)[b]);
+      },
+      {}, pool);
+}
+
+// Step 4: per image, the features of its filtered regions (at most
+// max_images_per_room images of each room). Progress from `from` to `to`.
+Result<LabelledParts> ExtractVisionParts(const std::vector<TrainingRoom>& rooms,
+                                         const TrainerOptions& options, ThreadPool* pool,
+                                         const Run& run, std::string* extractor_name, double from,
+                                         double to) {
+  RC_ASSIGN_OR_RETURN(auto extractor, vision::CreateFeatureExtractor(options.runtime.features));
+  *extractor_name = extractor->name();
+  RC_ASSIGN_OR_RETURN(auto parts_extractor, vision::VisionPartExtractor::Create(
+                                                options.runtime.vision, std::move(extractor)));
+  std::vector<const sensor::Image*> images;
+  LabelledParts out;
+  for (const TrainingRoom& r : rooms) {
+    const int n = std::min<int>(static_cast<int>(r.session->images.size()),
+                                options.max_images_per_room);
+    for (int i = 0; i < n; ++i) {
+      images.push_back(&r.session->images[i]);
+      out.image_labels.push_back(r.category);
+    }
+  }
+  out.image_features.resize(images.size());
+  std::vector<Status> image_status(images.size());
+  std::mutex progress_mutex;
+  int images_done = 0;
+  ParallelFor(pool, images.size(), [&](std::size_t i) {
+    if (run.Stop()) return;
+    auto parts = parts_extractor.Extract(vision::ViewOf(*images[i]));
+    if (!parts.ok()) {
+      image_status[i] = parts.status().WithContext("training image " + std::to_string(i));
+      return;
+    }
+    out.image_features[i] = std::move(parts->features);
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    ++images_done;
+    run.Tell("vision parts", from + (to - from) * images_done / static_cast<double>(images.size()));
+  });
+  for (const Status& s : image_status) RC_RETURN_IF_ERROR(s);
+  if (run.Stop()) return Cancelled();
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const auto& f = out.image_features[i];
+    for (int r = 0; r < f.rows(); ++r) {
+      out.vectors.emplace_back(f.row(r).data(), f.row(r).data() + f.cols());
+      out.labels.push_back(out.image_labels[i]);
+      out.image.push_back(static_cast<int64_t>(i));
+    }
+  }
+  return out;
+}
+
+// The vision dictionary from chosen exemplar ids into `vectors`; `sources`
+// gives each vector's image (-1: none known), kept for calibration.
+vision::VisionDictionary VisionDictionaryOf(const learning::CategoryMembers& exemplars,
+                                            const std::vector<std::vector<float>>& vectors,
+                                            const std::vector<int64_t>& sources,
+                                            const CategorySet& categories) {
+  vision::VisionDictionary d;
+  const int dim = static_cast<int>(vectors[0].size());
+  d.categories = categories;
+  d.exemplars.resize(categories.size());
+  d.sources.resize(categories.size());
+  for (int c = 0; c < categories.size(); ++c) {
+    auto& rows = d.exemplars[c];
+    rows.resize(static_cast<int>(exemplars.members[c].size()), dim);
+    for (std::size_t j = 0; j < exemplars.members[c].size(); ++j) {
+      const auto id = exemplars.members[c][j];
+      for (int k = 0; k < dim; ++k) rows(static_cast<int>(j), k) = vectors[id][k];
+      d.sources[c].push_back(sources[id]);
+    }
+  }
+  return d;
+}
+
+// τ: each training part scored against the dictionary without the exemplars
+// of its own image, so its own copy cannot make τ look perfect.
+Result<double> CalibrateOnParts(const LabelledParts& parts, const vision::VisionDictionary& dict) {
+  Eigen::MatrixXf best(static_cast<int>(parts.vectors.size()), dict.categories.size());
+  int first = 0;
+  for (std::size_t i = 0; i < parts.image_features.size(); ++i) {
+    const int n = static_cast<int>(parts.image_features[i].rows());
+    if (n == 0) continue;
+    RC_ASSIGN_OR_RETURN(Eigen::MatrixXf rows,
+                        vision::BestCategoryAffinities(parts.image_features[i], dict,
+                                                       static_cast<int64_t>(i)));
+    best.block(first, 0, rows.rows(), rows.cols()) = rows;
+    first += n;
+  }
+  RC_ASSIGN_OR_RETURN(auto calibration, vision::CalibrateTemperature(best, parts.labels));
+  return calibration.temperature;
+}
+
+std::vector<std::string> SessionIds(const std::vector<TrainingRoom>& rooms,
+                                    std::vector<std::string> ids = {}) {
+  for (const TrainingRoom& r : rooms) {
+    if (!r.session->session_id.empty()) ids.push_back(r.session->session_id);
+  }
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  return ids;
+}
+
+Status CheckRooms(const std::vector<TrainingRoom>& rooms, const CategorySet& categories) {
+  for (const TrainingRoom& r : rooms) {
+    if (r.session == nullptr) return InvalidArgumentError("a training room has no session");
+    if (r.category < 0 || r.category >= categories.size()) {
+      return InvalidArgumentError("training room " + r.session->session_id + " has category " +
+                                  std::to_string(r.category) + " outside the " +
+                                  std::to_string(categories.size()) + " categories");
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
 
 Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
                              const CategorySet& categories, const TrainerOptions& options,
@@ -89,12 +300,9 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
                              TrainingReport* report, const TrainingCancelled& cancelled) {
   RC_RETURN_IF_ERROR(options.Validate());
   if (rooms.empty()) return InvalidArgumentError("no training rooms");
+  RC_RETURN_IF_ERROR(CheckRooms(rooms, categories));
   auto log = Logger("core");
-  auto tell = [&](std::string_view stage, double f) {
-    if (progress) progress(stage, f);
-  };
-  auto stop = [&] { return cancelled && cancelled(); };
-  const Status kCancelled = CancelledError("training cancelled");
+  const Run run{progress, cancelled};
   TrainingReport local;
   TrainingReport& rep = report ? *report : local;
   rep = TrainingReport{};
@@ -104,9 +312,10 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
   RoomModel model;
   model.categories = categories;
   model.laser_weight = options.laser_weight;
+  model.training_sessions = SessionIds(rooms);
 
   // 1. Vocabulary (layers 2, 3) from a stride of the training scans.
-  tell("vocabulary", 0.0);
+  run.Tell("vocabulary", 0.0);
   std::vector<laser::ScanView> views;
   for (const TrainingRoom& r : rooms) {
     for (std::size_t i = 0; i < r.session->scans.size();
@@ -118,170 +327,62 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
     RC_ASSIGN_OR_RETURN(model.vocabulary,
                         laser::Vocabulary::LearnFromScans(views, options.vocabulary));
   }
+  if (run.Stop()) return Cancelled();
 
-  if (stop()) return kCancelled;
-  // 2. LMVGs, one per short tour, rooms in parallel.
-  std::vector<std::vector<lmvg::Graph>> room_graphs(rooms.size());
-  std::vector<Status> room_status(rooms.size());
-  std::mutex progress_mutex;
-  int rooms_done = 0;
-  if (!model.vocabulary.empty()) {
-    ParallelFor(pool, rooms.size(), [&](std::size_t r) {
-      if (stop()) return;
-      auto tours = laser::BuildSessionLmvgs(*rooms[r].session, model.vocabulary,
-                                            options.runtime.pipeline);
-      if (!tours.ok()) {
-        room_status[r] = tours.status().WithContext("room " + rooms[r].session->session_id);
-        return;
-      }
-      for (auto& t : *tours) room_graphs[r].push_back(std::move(t.graph));
-      std::lock_guard<std::mutex> lock(progress_mutex);
-      ++rooms_done;
-      tell("lmvg", 0.05 + 0.35 * rooms_done / static_cast<double>(rooms.size()));
-    });
-    for (const Status& s : room_status) RC_RETURN_IF_ERROR(s);
-  }
-  if (stop()) return kCancelled;
-  std::vector<lmvg::Graph> graphs;
-  std::vector<CategoryId> graph_labels;
-  for (std::size_t r = 0; r < rooms.size(); ++r) {
-    for (auto& g : room_graphs[r]) {
-      graphs.push_back(std::move(g));
-      graph_labels.push_back(rooms[r].category);
-      ++rep.lmvgs_per_category[rooms[r].category];
-    }
-  }
-  rep.lmvgs = static_cast<int>(graphs.size());
+  // 2. LMVGs, one per short tour.
+  RC_ASSIGN_OR_RETURN(LabelledGraphs laser,
+                      BuildLmvgs(rooms, model.vocabulary, options, pool, run, 0.05, 0.4));
+  for (CategoryId c : laser.labels) ++rep.lmvgs_per_category[c];
+  rep.lmvgs = static_cast<int>(laser.graphs.size());
 
   // 3. Laser dictionary. Every category needs LMVGs; otherwise laser is off.
-  const bool laser_complete =
-      std::all_of(rep.lmvgs_per_category.begin(), rep.lmvgs_per_category.end(),
-                  [](int n) { return n > 0; });
-  if (!graphs.empty() && !laser_complete) {
+  const learning::CategoryMembers graph_members = MembersOf(laser.labels, categories);
+  if (!laser.graphs.empty() && !EveryCategoryHas(graph_members)) {
     log->warn("some categories have no LMVG: the model has no laser modality");
   }
-  if (laser_complete) {
-    tell("laser dictionary", 0.4);
-    RC_ASSIGN_OR_RETURN(auto fast, matching::MakeFastMatcher(options.runtime.matching));
-    matching::BatchMatcher batch(std::shared_ptr<const matching::GraphMatcher>(std::move(fast)),
-                                 options.runtime.batch, nullptr);
-    std::vector<matching::HashedGraph> hashed;
-    for (const auto& g : graphs) hashed.push_back(matching::Hashed(g));
-    RC_ASSIGN_OR_RETURN(
-        auto psi, learning::FunctionAffinityProvider::Create(
-                      static_cast<int>(graphs.size()),
-                      [&](learning::ElementId a, learning::ElementId b) -> Result<double> {
-                        if (stop()) return kCancelled;
-                        return batch.Psi(hashed[a], hashed[b]);
-                      },
-                      {}, pool));
-    RC_ASSIGN_OR_RETURN(auto members, Members(graph_labels, categories));
-    RC_ASSIGN_OR_RETURN(auto exemplars,
-                        SelectDictionary(options.method, *psi, members, options, false, pool));
+  if (EveryCategoryHas(graph_members)) {
+    run.Tell("laser dictionary", 0.4);
+    std::vector<const lmvg::Graph*> ptrs;
+    for (const auto& g : laser.graphs) ptrs.push_back(&g);
+    std::shared_ptr<matching::BatchMatcher> matcher;
+    std::shared_ptr<std::vector<matching::HashedGraph>> hashed;
+    RC_ASSIGN_OR_RETURN(auto psi, LaserAffinities(ptrs, options, pool, run, &matcher, &hashed));
+    RC_ASSIGN_OR_RETURN(auto exemplars, SelectDictionary(options.method, *psi, graph_members,
+                                                         options, false, pool));
     for (int c = 0; c < exemplars.num_categories(); ++c) {
       for (learning::ElementId id : exemplars.members[c]) {
-        model.laser_exemplars.push_back(graphs[id]);
+        model.laser_exemplars.push_back(laser.graphs[id]);
         model.laser_categories.push_back(c);
       }
     }
     rep.laser_exemplars = static_cast<int>(model.laser_exemplars.size());
   }
+  if (run.Stop()) return Cancelled();
 
-  if (stop()) return kCancelled;
-  // 4. Vision parts: per image, features of its filtered regions.
-  tell("vision parts", 0.6);
-  RC_ASSIGN_OR_RETURN(auto extractor, vision::CreateFeatureExtractor(options.runtime.features));
-  model.feature_extractor = extractor->name();
-  RC_ASSIGN_OR_RETURN(auto parts_extractor, vision::VisionPartExtractor::Create(
-                                                options.runtime.vision, std::move(extractor)));
-  struct ImageJob {
-    const sensor::Image* image;
-    CategoryId category;
-  };
-  std::vector<ImageJob> jobs;
-  for (const TrainingRoom& r : rooms) {
-    const int n = std::min<int>(static_cast<int>(r.session->images.size()),
-                                options.max_images_per_room);
-    for (int i = 0; i < n; ++i) jobs.push_back({&r.session->images[i], r.category});
-  }
-  std::vector<vision::FeatureMatrix> image_features(jobs.size());
-  std::vector<Status> image_status(jobs.size());
-  int images_done = 0;
-  ParallelFor(pool, jobs.size(), [&](std::size_t i) {
-    if (stop()) return;
-    auto parts = parts_extractor.Extract(vision::ViewOf(*jobs[i].image));
-    if (!parts.ok()) {
-      image_status[i] = parts.status().WithContext("training image " + std::to_string(i));
-      return;
-    }
-    image_features[i] = std::move(parts->features);
-    std::lock_guard<std::mutex> lock(progress_mutex);
-    ++images_done;
-    tell("vision parts", 0.6 + 0.25 * images_done / static_cast<double>(jobs.size()));
-  });
-  for (const Status& s : image_status) RC_RETURN_IF_ERROR(s);
-  if (stop()) return kCancelled;
-  rep.images = static_cast<int>(jobs.size());
-
-  std::vector<std::vector<float>> part_vectors;
-  std::vector<CategoryId> part_labels;
-  std::vector<int64_t> part_image;
-  std::vector<int> parts_per_category(categories.size(), 0);
-  for (std::size_t i = 0; i < jobs.size(); ++i) {
-    const auto& f = image_features[i];
-    for (int r = 0; r < f.rows(); ++r) {
-      part_vectors.emplace_back(f.row(r).data(), f.row(r).data() + f.cols());
-      part_labels.push_back(jobs[i].category);
-      part_image.push_back(static_cast<int64_t>(i));
-      ++parts_per_category[jobs[i].category];
-    }
-  }
-  rep.vision_parts = static_cast<int>(part_vectors.size());
-  const bool vision_complete = std::all_of(parts_per_category.begin(), parts_per_category.end(),
-                                           [](int n) { return n > 0; });
-  if (!part_vectors.empty() && !vision_complete) {
+  // 4. Vision parts.
+  run.Tell("vision parts", 0.6);
+  RC_ASSIGN_OR_RETURN(LabelledParts parts, ExtractVisionParts(rooms, options, pool, run,
+                                                              &model.feature_extractor, 0.6, 0.85));
+  rep.images = static_cast<int>(parts.image_features.size());
+  rep.vision_parts = static_cast<int>(parts.vectors.size());
+  const learning::CategoryMembers part_members = MembersOf(parts.labels, categories);
+  if (!parts.vectors.empty() && !EveryCategoryHas(part_members)) {
     log->warn("some categories have no image: the model has no vision modality");
   }
 
   // 5. Vision dictionary and temperature.
-  if (vision_complete) {
-    tell("vision dictionary", 0.85);
-    RC_ASSIGN_OR_RETURN(auto psi, learning::VectorAffinityProvider::Create(part_vectors));
-    RC_ASSIGN_OR_RETURN(auto members, Members(part_labels, categories));
-    RC_ASSIGN_OR_RETURN(auto exemplars,
-                        SelectDictionary(options.method, *psi, members, options, true, pool));
-    const int dim = static_cast<int>(part_vectors[0].size());
-    model.vision.categories = categories;
-    model.vision.exemplars.resize(categories.size());
-    model.vision.sources.resize(categories.size());
-    for (int c = 0; c < categories.size(); ++c) {
-      auto& rows = model.vision.exemplars[c];
-      rows.resize(static_cast<int>(exemplars.members[c].size()), dim);
-      for (std::size_t j = 0; j < exemplars.members[c].size(); ++j) {
-        const auto id = exemplars.members[c][j];
-        for (int d = 0; d < dim; ++d) rows(static_cast<int>(j), d) = part_vectors[id][d];
-        model.vision.sources[c].push_back(part_image[id]);
-      }
-      rep.vision_exemplars += static_cast<int>(exemplars.members[c].size());
-    }
-    // τ: each training part scored against the dictionary without the
-    // exemplars of its own image, so its own copy cannot make τ look perfect.
-    Eigen::MatrixXf best(static_cast<int>(part_vectors.size()), categories.size());
-    for (std::size_t i = 0; i < jobs.size(); ++i) {
-      if (image_features[i].rows() == 0) continue;
-      RC_ASSIGN_OR_RETURN(Eigen::MatrixXf rows,
-                          vision::BestCategoryAffinities(image_features[i], model.vision,
-                                                         static_cast<int64_t>(i)));
-      int first = 0;
-      for (std::size_t j = 0; j < i; ++j) first += static_cast<int>(image_features[j].rows());
-      best.block(first, 0, rows.rows(), rows.cols()) = rows;
-    }
-    RC_ASSIGN_OR_RETURN(auto calibration, vision::CalibrateTemperature(best, part_labels));
-    model.vision.temperature = calibration.temperature;
+  if (EveryCategoryHas(part_members)) {
+    run.Tell("vision dictionary", 0.85);
+    RC_ASSIGN_OR_RETURN(auto psi, learning::VectorAffinityProvider::Create(parts.vectors));
+    RC_ASSIGN_OR_RETURN(auto exemplars, SelectDictionary(options.method, *psi, part_members,
+                                                         options, true, pool));
+    model.vision = VisionDictionaryOf(exemplars, parts.vectors, parts.image, categories);
+    rep.vision_exemplars = exemplars.total();
+    RC_ASSIGN_OR_RETURN(model.vision.temperature, CalibrateOnParts(parts, model.vision));
     model.vision.sources.clear();  // only needed for calibration
-    rep.temperature = calibration.temperature;
+    rep.temperature = model.vision.temperature;
   }
-  tell("done", 1.0);
+  run.Tell("done", 1.0);
   if (!model.has_laser() && !model.has_vision()) {
     return FailedPreconditionError(
         "training produced no dictionary: every category needs at least one LMVG (tours of "
@@ -291,6 +392,204 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
             "vision exemplars (τ = {:.4g})",
             rep.rooms, rep.lmvgs, rep.laser_exemplars, rep.vision_parts, rep.images,
             rep.vision_exemplars, rep.temperature);
+  return model;
+}
+
+namespace {
+
+learning::OnlineMcabeOptions OnlineOptions(const learning::MiniBatchOptions& batching,
+                                           int max_size) {
+  learning::OnlineMcabeOptions o;
+  o.batching = batching;
+  o.max_dictionary_size = max_size;
+  return o;
+}
+
+// The stacked exemplars of one modality after an incremental step: MCABE's
+// online mode, or for greedy every element (greedy keeps all parts).
+Result<learning::CategoryMembers> StackIncrementally(
+    DictionaryMethod method, learning::AffinityProvider& psi,
+    const learning::CategoryMembers& current, const learning::CategoryMembers& batch,
+    const learning::OnlineMcabeOptions& online, const CategorySet& categories, ThreadPool* pool,
+    int* compression_epochs) {
+  if (batch.total() == 0) return current;
+  if (method == DictionaryMethod::kGreedy) {
+    learning::CategoryMembers all = current;
+    for (int c = 0; c < all.num_categories(); ++c) {
+      all.members[c].insert(all.members[c].end(), batch.members[c].begin(),
+                            batch.members[c].end());
+    }
+    return all;
+  }
+  std::vector<std::string> names;
+  for (int c = 0; c < categories.size(); ++c) names.push_back(categories.name(c));
+  RC_ASSIGN_OR_RETURN(auto learner, learning::OnlineMcabe::Create(psi, categories.size(), online,
+                                                                  names, pool));
+  RC_RETURN_IF_ERROR(learner.Seed(current));
+  RC_RETURN_IF_ERROR(learner.AddBatch(batch));
+  *compression_epochs = learner.history().back().compression_epochs;
+  return learner.dictionary();
+}
+
+}  // namespace
+
+Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<TrainingRoom>& new_rooms,
+                              const TrainerOptions& options, ThreadPool* pool,
+                              const TrainingProgress& progress, TrainingReport* report,
+                              const TrainingCancelled& cancelled) {
+  RC_RETURN_IF_ERROR(options.Validate());
+  if (new_rooms.empty()) return InvalidArgumentError("no new training rooms");
+  if (options.method == DictionaryMethod::kAffinityPropagation) {
+    return FailedPreconditionError(
+        "affinity propagation has no incremental mode: retrain from scratch");
+  }
+  if (!current.has_laser() && !current.has_vision()) {
+    return FailedPreconditionError("the current dictionary is empty: train from scratch");
+  }
+  const CategorySet& categories = current.categories;
+  RC_RETURN_IF_ERROR(CheckRooms(new_rooms, categories));
+  auto log = Logger("core");
+  const Run run{progress, cancelled};
+  TrainingReport local;
+  TrainingReport& rep = report ? *report : local;
+  rep = TrainingReport{};
+  rep.incremental = true;
+  rep.rooms = static_cast<int>(new_rooms.size());
+  rep.lmvgs_per_category.assign(categories.size(), 0);
+
+  RoomModel model;
+  model.categories = categories;
+  model.vocabulary = current.vocabulary;  // the exemplar LMVGs are built on it
+  model.laser_weight = current.laser_weight;
+  model.feature_extractor = current.feature_extractor;
+  model.training_sessions = SessionIds(new_rooms, current.training_sessions);
+
+  // Laser: the new rooms' LMVGs over the current vocabulary, stacked onto the
+  // current exemplars (elements 0..P-1 of ψ are the current exemplars).
+  run.Tell("lmvg", 0.0);
+  RC_ASSIGN_OR_RETURN(LabelledGraphs laser,
+                      BuildLmvgs(new_rooms, current.vocabulary, options, pool, run, 0.0, 0.35));
+  for (CategoryId c : laser.labels) ++rep.lmvgs_per_category[c];
+  rep.lmvgs = static_cast<int>(laser.graphs.size());
+  if (current.vocabulary.empty()) {
+    log->warn("the current dictionary has no laser vocabulary: the laser modality stays off "
+              "(retrain from scratch to learn one)");
+  }
+  {
+    const int p = static_cast<int>(current.laser_exemplars.size());
+    const learning::CategoryMembers seed = MembersOf(current.laser_categories, categories);
+    const learning::CategoryMembers batch = MembersOf(laser.labels, categories, p);
+    std::vector<const lmvg::Graph*> ptrs;
+    for (const auto& g : current.laser_exemplars) ptrs.push_back(&g);
+    for (const auto& g : laser.graphs) ptrs.push_back(&g);
+    learning::CategoryMembers stacked = seed;
+    if (batch.total() > 0) {
+      run.Tell("laser dictionary", 0.35);
+      std::shared_ptr<matching::BatchMatcher> matcher;
+      std::shared_ptr<std::vector<matching::HashedGraph>> hashed;
+      RC_ASSIGN_OR_RETURN(auto psi, LaserAffinities(ptrs, options, pool, run, &matcher, &hashed));
+      learning::MiniBatchOptions batching;
+      batching.mcabe = options.laser_mcabe;
+      auto laser_stack = StackIncrementally(options.method, *psi, seed, batch,
+                                            OnlineOptions(batching, options.max_laser_exemplars),
+                                            categories, pool, &rep.laser_compression_epochs);
+      if (!laser_stack.ok()) {
+        return laser_stack.status().WithContext(
+            "laser dictionary (raise max_laser_exemplars or retrain from scratch)");
+      }
+      stacked = std::move(*laser_stack);
+    }
+    if (run.Stop()) return Cancelled();
+    if (EveryCategoryHas(stacked)) {
+      for (int c = 0; c < stacked.num_categories(); ++c) {
+        for (learning::ElementId id : stacked.members[c]) {
+          model.laser_exemplars.push_back(*ptrs[id]);
+          model.laser_categories.push_back(c);
+        }
+      }
+    } else if (stacked.total() > 0) {
+      log->warn("some categories still have no LMVG: the model has no laser modality");
+    }
+    rep.laser_exemplars = static_cast<int>(model.laser_exemplars.size());
+  }
+
+  // Vision: the new images' parts stacked onto the current exemplars.
+  run.Tell("vision parts", 0.6);
+  std::string extractor;
+  RC_ASSIGN_OR_RETURN(LabelledParts parts,
+                      ExtractVisionParts(new_rooms, options, pool, run, &extractor, 0.6, 0.85));
+  rep.images = static_cast<int>(parts.image_features.size());
+  rep.vision_parts = static_cast<int>(parts.vectors.size());
+  if (!parts.vectors.empty()) {
+    if (current.has_vision() && extractor != current.feature_extractor) {
+      return FailedPreconditionError("the current dictionary's vision exemplars come from the " +
+                                     current.feature_extractor + " features and this trainer " +
+                                     "extracts " + extractor + ": retrain from scratch");
+    }
+    model.feature_extractor = extractor;
+  }
+  {
+    std::vector<std::vector<float>> vectors;
+    std::vector<int64_t> sources;
+    std::vector<CategoryId> labels;
+    if (current.has_vision()) {
+      for (int c = 0; c < categories.size(); ++c) {
+        const auto& rows = current.vision.exemplars[c];
+        for (int r = 0; r < rows.rows(); ++r) {
+          vectors.emplace_back(rows.row(r).data(), rows.row(r).data() + rows.cols());
+          sources.push_back(-1);  // no image of the new rooms
+          labels.push_back(c);
+        }
+      }
+    }
+    const learning::CategoryMembers seed = MembersOf(labels, categories);
+    const int p = static_cast<int>(vectors.size());
+    for (std::size_t i = 0; i < parts.vectors.size(); ++i) {
+      vectors.push_back(parts.vectors[i]);
+      sources.push_back(parts.image[i]);
+    }
+    const learning::CategoryMembers batch = MembersOf(parts.labels, categories, p);
+    learning::CategoryMembers stacked = seed;
+    if (batch.total() > 0) {
+      run.Tell("vision dictionary", 0.85);
+      RC_ASSIGN_OR_RETURN(auto psi, learning::VectorAffinityProvider::Create(vectors));
+      auto vision_stack =
+          StackIncrementally(options.method, *psi, seed, batch,
+                             OnlineOptions(options.vision_batching, options.max_vision_exemplars),
+                             categories, pool, &rep.vision_compression_epochs);
+      if (!vision_stack.ok()) {
+        return vision_stack.status().WithContext(
+            "vision dictionary (raise max_vision_exemplars or retrain from scratch)");
+      }
+      stacked = std::move(*vision_stack);
+    }
+    if (run.Stop()) return Cancelled();
+    if (EveryCategoryHas(stacked)) {
+      model.vision = VisionDictionaryOf(stacked, vectors, sources, categories);
+      rep.vision_exemplars = stacked.total();
+      if (EveryCategoryHas(batch) || !current.has_vision()) {
+        // τ on the new parts (the old ones are not kept), own image excluded.
+        RC_ASSIGN_OR_RETURN(model.vision.temperature, CalibrateOnParts(parts, model.vision));
+      } else {
+        // New parts of some categories only would pull τ toward whatever
+        // favours those categories: keep the current τ.
+        model.vision.temperature = current.vision.temperature;
+      }
+      model.vision.sources.clear();
+      rep.temperature = model.vision.temperature;
+    } else if (stacked.total() > 0) {
+      log->warn("some categories still have no image: the model has no vision modality");
+    }
+  }
+  run.Tell("done", 1.0);
+  if (!model.has_laser() && !model.has_vision()) {
+    return FailedPreconditionError("incremental training produced no dictionary");
+  }
+  log->info("updated: {} new rooms, {} LMVGs → {} laser exemplars ({} compression epochs), {} "
+            "parts of {} images → {} vision exemplars ({} compression epochs, τ = {:.4g})",
+            rep.rooms, rep.lmvgs, rep.laser_exemplars, rep.laser_compression_epochs,
+            rep.vision_parts, rep.images, rep.vision_exemplars, rep.vision_compression_epochs,
+            rep.temperature);
   return model;
 }
 

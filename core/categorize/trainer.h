@@ -35,6 +35,11 @@ struct TrainerOptions {
   learning::AffinityPropagationOptions ap;
   int max_images_per_room = 20;        // images beyond this are not used for training
   double laser_weight = 0.88;          // fusion weight stored in the model
+  // Incremental training (UpdateModel): most exemplars a modality's
+  // dictionary may hold; beyond it another mini-batch epoch compresses the
+  // stacked exemplars (paper §5.2 online mode).
+  int max_laser_exemplars = 400;
+  int max_vision_exemplars = 5000;
   Status Validate() const;
 
   TrainerOptions();
@@ -49,6 +54,11 @@ struct TrainingReport {
   int vision_exemplars = 0;
   double temperature = 0;
   std::vector<int> lmvgs_per_category;
+  // UpdateModel: `rooms`, `lmvgs`, `images` and `vision_parts` count the new
+  // rooms only; the exemplar counts are the whole updated dictionary.
+  bool incremental = false;
+  int laser_compression_epochs = 0;
+  int vision_compression_epochs = 0;
 };
 
 struct TrainingRoom {
@@ -78,6 +88,28 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
                              ThreadPool* pool, const TrainingProgress& progress = nullptr,
                              TrainingReport* report = nullptr,
                              const TrainingCancelled& cancelled = nullptr);
+
+// Incremental training (SPEC §9 online mode, §12 retraining): learns
+// `new_rooms` on top of `current` without relearning what it already holds.
+// Per modality, the new rooms' parts go through MCABE-core, their exemplars
+// are stacked onto the current exemplars, and another mini-batch epoch runs
+// over the stack while it exceeds max_laser_exemplars / max_vision_exemplars.
+// The current vocabulary is kept (its exemplar LMVGs were built on it; new
+// LMVGs must be comparable), as are the feature extractor and the fusion
+// weight; τ is recalibrated on the new parts when they cover every category
+// (the old parts are not kept), else the current τ is kept. A batch of some
+// categories only gives MCABE-core no other category to discriminate from
+// (eq. 7), so it keeps most of its parts; the size limit's compression epoch,
+// over every category, is what prunes them (paper §5.2).
+// `training_sessions` becomes the union. Greedy stacks everything; Affinity
+// Propagation has no incremental form (FAILED_PRECONDITION), nor does an
+// empty current model. A category without exemplars before and after keeps
+// that modality off, as TrainModel does.
+Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<TrainingRoom>& new_rooms,
+                              const TrainerOptions& options, ThreadPool* pool,
+                              const TrainingProgress& progress = nullptr,
+                              TrainingReport* report = nullptr,
+                              const TrainingCancelled& cancelled = nullptr);
 
 }  // namespace roomcat::categorize
 

@@ -229,6 +229,39 @@ OnlineMcabe::OnlineMcabe(AffinityProvider& source, int num_categories,
   dictionary_.names = std::move(names);
 }
 
+Status OnlineMcabe::Seed(const CategoryMembers& dictionary) {
+  const int k = dictionary_.num_categories();
+  if (!history_.empty() || dictionary_.total() > 0) {
+    return FailedPreconditionError("online MCABE: Seed() after the dictionary was started");
+  }
+  if (dictionary.num_categories() != k) {
+    return InvalidArgumentError("online MCABE: seed dictionary has " +
+                                std::to_string(dictionary.num_categories()) +
+                                " categories, expected " + std::to_string(k));
+  }
+  std::vector<char> seen(source_->size(), 0);
+  for (int j = 0; j < k; ++j) {
+    for (ElementId id : dictionary.members[j]) {
+      if (id < 0 || id >= source_->size()) {
+        return InvalidArgumentError("online MCABE: seed dictionary " + dictionary_.Label(j) +
+                                    " has element id " + std::to_string(id) +
+                                    " outside the affinity provider's [0, " +
+                                    std::to_string(source_->size()) + ")");
+      }
+      if (seen[id]) {
+        return InvalidArgumentError("online MCABE: element id " + std::to_string(id) +
+                                    " is twice in the seed dictionary");
+      }
+      seen[id] = 1;
+    }
+  }
+  for (int j = 0; j < k; ++j) {
+    dictionary_.members[j] = dictionary.members[j];
+    std::sort(dictionary_.members[j].begin(), dictionary_.members[j].end());
+  }
+  return Status::Ok();
+}
+
 Status OnlineMcabe::AddBatch(const CategoryMembers& batch) {
   const int k = dictionary_.num_categories();
   if (batch.num_categories() != k) {

@@ -120,6 +120,13 @@ class OnlineMcabe {
       const OnlineMcabeOptions& options = {},
       std::vector<std::string> category_names = {}, ThreadPool* pool = nullptr);
 
+  // Starts from an existing dictionary (ids into the source, per category),
+  // e.g. the exemplars of the version being retrained: the next batch is
+  // stacked onto it (§5.2). Only before the first AddBatch; ids must be
+  // distinct and inside the source. A dictionary beyond max_dictionary_size
+  // is compressed by the next AddBatch.
+  Status Seed(const CategoryMembers& dictionary);
+
   // Learns from `batch` (ids into the source, per category; a category may
   // be empty in a batch). On error the dictionary is unchanged. An id already
   // in the dictionary is INVALID_ARGUMENT; a dictionary that cannot be

@@ -3,6 +3,7 @@
 // the Session RPC and compared with the offline pipeline.
 
 #include <future>
+#include <set>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -69,20 +70,30 @@ class SessionTest : public ::testing::Test {
     ASSERT_TRUE(model->has_laser());
     model_ = new categorize::RoomModel(std::move(*model));
     dictionary_ = new std::string(storage::SerializeDictionary(categorize::ModelToProto(*model_)));
+    // Rooms are sorted by category: the even ones hold one room per category.
+    std::vector<categorize::TrainingRoom> half;
+    for (std::size_t i = 0; i < training.size(); i += 2) half.push_back(training[i]);
+    auto half_model = categorize::TrainModel(half, CategorySet::Default(), options, &pool);
+    ASSERT_TRUE(half_model.ok()) << half_model.status().ToString();
+    half_dictionary_ =
+        new std::string(storage::SerializeDictionary(categorize::ModelToProto(*half_model)));
   }
   static void TearDownTestSuite() {
+    delete half_dictionary_;
     delete dictionary_;
     delete model_;
     delete rooms_;
     delete dir_;
   }
 
-  // A server with the trained dictionary active.
-  std::unique_ptr<RoomcatServer> ServerWithDictionary(const TempDir& db_dir) {
+  // A server with the trained dictionary (by default the one of every room)
+  // active as v1.
+  std::unique_ptr<RoomcatServer> ServerWithDictionary(const TempDir& db_dir,
+                                                      const std::string* dictionary = nullptr) {
     auto server = RoomcatServer::Start(Options(db_dir / "roomcat.db"));
     EXPECT_TRUE(server.ok()) << server.status().ToString();
     client::RoomcatClient c((*server)->InProcessChannel(), {.deadline_s = 120});
-    auto info = c.ImportDictionary(*dictionary_, {});
+    auto info = c.ImportDictionary(dictionary ? *dictionary : *dictionary_, {});
     EXPECT_TRUE(info.ok()) << info.status().ToString();
     EXPECT_TRUE(c.ActivateDictionary(info->version()).ok());
     return std::move(*server);
@@ -97,13 +108,15 @@ class SessionTest : public ::testing::Test {
   static TempDir* dir_;
   static std::vector<sim::DatasetRoom>* rooms_;
   static categorize::RoomModel* model_;
-  static std::string* dictionary_;
+  static std::string* dictionary_;       // trained on every room
+  static std::string* half_dictionary_;  // trained on the even rooms
 };
 
 TempDir* SessionTest::dir_ = nullptr;
 std::vector<sim::DatasetRoom>* SessionTest::rooms_ = nullptr;
 categorize::RoomModel* SessionTest::model_ = nullptr;
 std::string* SessionTest::dictionary_ = nullptr;
+std::string* SessionTest::half_dictionary_ = nullptr;
 
 TEST_F(SessionTest, StreamedAnswerEqualsTheOfflinePipeline) {
   TempDir db;
@@ -288,6 +301,7 @@ TEST_F(SessionTest, UploadedSessionsRetrainIntoANewActiveVersionAndSurviveRestar
     EXPECT_NE(garage.status().message().find("garage"), std::string::npos);
     // One room per category: a training set unlike the one v1 came from
     // (the same set would retrain into identical content, stored as v1).
+    // v1 has learned from these sessions, so this retrain is from scratch.
     for (std::size_t i = 0; i < rooms_->size(); i += 2) {
       const auto& room = (*rooms_)[i];
       auto up = c.UploadSession(sensor::ToProto(room.session));
@@ -302,6 +316,7 @@ TEST_F(SessionTest, UploadedSessionsRetrainIntoANewActiveVersionAndSurviveRestar
     bool first_progress = true;
     v1::RetrainRequest request;
     request.set_activate(true);
+    request.set_from_scratch(true);
     auto retrain = std::async(std::launch::async, [&] {
       return c.Retrain(request, [&](const v1::RetrainProgress&) {
         if (first_progress) running.set_value();
@@ -337,6 +352,71 @@ TEST_F(SessionTest, UploadedSessionsRetrainIntoANewActiveVersionAndSurviveRestar
   EXPECT_EQ(sessions->size(), (rooms_->size() + 1) / 2);
 }
 
+// Stored content of a dictionary version.
+v1::Dictionary ExportedContent(client::RoomcatClient& c, const std::string& version) {
+  auto exported = c.ExportDictionary(version);
+  EXPECT_TRUE(exported.ok()) << exported.status().ToString();
+  v1::Dictionary d;
+  EXPECT_TRUE(exported.ok() && d.ParseFromString(exported->second));
+  return d;
+}
+
+TEST_F(SessionTest, IncrementalRetrainLearnsOnlyNewSessionsOnTopOfTheActiveVersion) {
+  TempDir db;
+  auto server = ServerWithDictionary(db, half_dictionary_);
+  client::RoomcatClient c(server->InProcessChannel(), {.deadline_s = 300});
+  for (const auto& room : *rooms_) {
+    ASSERT_TRUE(c.UploadSession(sensor::ToProto(room.session)).ok());
+  }
+  v1::RetrainRequest request;
+  request.set_activate(true);
+  auto done = c.Retrain(request);
+  ASSERT_TRUE(done.ok()) << done.status().ToString();
+  EXPECT_EQ(done->new_version(), "v2");
+  // v1 learned the even rooms: only the odd half is new.
+  EXPECT_NE(done->message().find("incremental on v1: trained on " +
+                                 std::to_string(rooms_->size() / 2) + " new sessions"),
+            std::string::npos)
+      << done->message();
+  auto info = c.GetDictionary("v2");
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->parent_version(), "v1");
+  EXPECT_TRUE(info->active());
+
+  // v2 keeps v1's vocabulary and every v1 laser exemplar (far below the size
+  // limit, nothing is compressed), adds the new rooms' exemplars, and lists
+  // every session it has learned from.
+  const v1::Dictionary before = ExportedContent(c, "v1");
+  const v1::Dictionary after = ExportedContent(c, "v2");
+  EXPECT_EQ(after.laser_vocabulary(), before.laser_vocabulary());
+  std::multiset<std::string> graphs_after;
+  for (const auto& e : after.laser_exemplars()) graphs_after.insert(e.graph().SerializeAsString());
+  for (const auto& e : before.laser_exemplars()) {
+    EXPECT_EQ(graphs_after.count(e.graph().SerializeAsString()), 1u);
+  }
+  EXPECT_GT(after.laser_exemplars_size(), before.laser_exemplars_size());
+  EXPECT_GT(after.vision_exemplars_size(), before.vision_exemplars_size());
+  EXPECT_EQ(after.training_sessions_size(), static_cast<int>(rooms_->size()));
+  EXPECT_EQ(before.training_sessions_size(), static_cast<int>((rooms_->size() + 1) / 2));
+  EXPECT_TRUE(c.StreamSession(Recorded(rooms_->back())).ok());
+
+  // Nothing new to v2: refused, and nothing stored.
+  auto again = c.Retrain(request);
+  EXPECT_EQ(again.status().code(), StatusCode::kFailedPrecondition) << again.status().ToString();
+  EXPECT_NE(again.status().message().find("new to the active dictionary v2"), std::string::npos)
+      << again.status().ToString();
+  EXPECT_EQ(c.ListDictionaries()->dictionaries_size(), 2);
+
+  // From scratch relearns every stored session, vocabulary included.
+  request.set_from_scratch(true);
+  auto scratch = c.Retrain(request);
+  ASSERT_TRUE(scratch.ok()) << scratch.status().ToString();
+  EXPECT_NE(scratch->message().find("trained on " + std::to_string(rooms_->size()) + " sessions"),
+            std::string::npos)
+      << scratch->message();
+  EXPECT_EQ(c.GetDictionary(scratch->new_version())->parent_version(), "v2");
+}
+
 TEST_F(SessionTest, RetrainWithNothingStoredIsAFailedPrecondition) {
   TempDir db;
   auto server = ServerWithDictionary(db);
@@ -355,7 +435,9 @@ struct RunningRetrain {
     for (std::size_t i = 0; i < rooms.size(); i += 2) {
       EXPECT_TRUE(c.UploadSession(sensor::ToProto(rooms[i].session)).ok());
     }
-    reader = stub->Retrain(&ctx, v1::RetrainRequest());
+    v1::RetrainRequest request;
+    request.set_from_scratch(true);  // v1 has already learned these sessions
+    reader = stub->Retrain(&ctx, request);
     v1::RetrainProgress first;
     started = reader->Read(&first);
   }

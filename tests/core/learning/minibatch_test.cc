@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <vector>
 
@@ -222,6 +223,56 @@ TEST(OnlineMcabeTest, RejectsALimitBelowTheNumberOfCategories) {
   OnlineMcabeOptions options;
   options.max_dictionary_size = 2;
   EXPECT_FALSE(OnlineMcabe::Create(*psi, 3, options).ok());
+}
+
+TEST(OnlineMcabeTest, ASeededDictionaryIsKeptAndGrownByTheNextBatch) {
+  const PointSet p = Interleaved(3, 60, 5);
+  auto psi = UncachedRbf(p);
+  // The "current dictionary": MCABE-core's exemplars of the first 60 points.
+  auto first = OnlineMcabe::Create(*psi, 3, {});
+  ASSERT_TRUE(first.ok());
+  ASSERT_TRUE(first->AddBatch(Slice(p, 0, 60)).ok());
+  const CategoryMembers current = first->dictionary();
+
+  auto online = OnlineMcabe::Create(*psi, 3, {});
+  ASSERT_TRUE(online.ok());
+  ASSERT_TRUE(online->Seed(current).ok());
+  EXPECT_EQ(online->dictionary().members, current.members);
+  ASSERT_TRUE(online->AddBatch(Slice(p, 60, 120)).ok());
+  // Under the size limit: the seed stays and the batch's exemplars join it.
+  for (int c = 0; c < 3; ++c) {
+    const auto& now = online->dictionary().members[c];
+    for (ElementId id : current.members[c]) {
+      EXPECT_TRUE(std::binary_search(now.begin(), now.end(), id)) << "seed id " << id;
+    }
+    EXPECT_GT(now.size(), current.members[c].size());
+  }
+  EXPECT_EQ(online->history().back().stacked, online->dictionary().total());
+}
+
+TEST(OnlineMcabeTest, SeedRefusesBadIdsAndALateCall) {
+  const PointSet p = Interleaved(2, 20, 3);
+  auto psi = UncachedRbf(p);
+  auto online = OnlineMcabe::Create(*psi, 2, {});
+  ASSERT_TRUE(online.ok());
+  CategoryMembers outside;
+  outside.members = {{0}, {static_cast<ElementId>(p.size())}};
+  Status s = online->Seed(outside);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("outside"), std::string::npos) << s.ToString();
+  CategoryMembers twice;
+  twice.members = {{0}, {0}};
+  s = online->Seed(twice);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("twice"), std::string::npos) << s.ToString();
+  CategoryMembers three;
+  three.members = {{0}, {1}, {2}};
+  EXPECT_EQ(online->Seed(three).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(online->dictionary().total(), 0) << "a refused seed changes nothing";
+  ASSERT_TRUE(online->AddBatch(Slice(p, 0, 20)).ok());
+  CategoryMembers fine;
+  fine.members = {{20}, {21}};
+  EXPECT_EQ(online->Seed(fine).code(), StatusCode::kFailedPrecondition);
 }
 
 }  // namespace

@@ -1,0 +1,230 @@
+// TrainModel and the incremental UpdateModel on a small procedural dataset.
+
+#include "core/categorize/trainer.h"
+
+#include <algorithm>
+#include <atomic>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "core/laser/vocabulary_proto.h"
+#include "core/lmvg/lmvg_proto.h"
+#include "core/sim/dataset.h"
+#include "core/sim/dataset_builder.h"
+#include "tests/testing/temp_dir.h"
+
+namespace roomcat::categorize {
+namespace {
+
+constexpr int kTourScans = 80;
+
+class TrainerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new roomcat::testing::TempDir;
+    sim::DatasetBuildOptions build;
+    build.preset = "procedural";
+    build.seed = 11;
+    build.out = dir_->path() / "dataset";
+    build.images = "generated";
+    build.rooms_per_category = 2;
+    build.min_images = 1;
+    build.max_images = 2;
+    build.threads = 2;
+    build.simulation.tour.scans_per_tour = kTourScans;
+    auto manifest = sim::BuildDataset(build);
+    ASSERT_TRUE(manifest.ok()) << manifest.status().ToString();
+    auto dataset = sim::LoadDataset(build.out);
+    ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
+    rooms_ = new std::vector<sim::DatasetRoom>;
+    for (const auto& d : dataset->room_dirs) {
+      auto room = sim::LoadRoom(d);
+      ASSERT_TRUE(room.ok()) << room.status().ToString();
+      rooms_->push_back(std::move(*room));
+    }
+  }
+  static void TearDownTestSuite() {
+    delete rooms_;
+    delete dir_;
+  }
+
+  // Rooms whose index i satisfies pick(i).
+  template <typename Pick>
+  static std::vector<TrainingRoom> Rooms(Pick pick) {
+    std::vector<TrainingRoom> out;
+    for (std::size_t i = 0; i < rooms_->size(); ++i) {
+      if (!pick(i)) continue;
+      const auto& r = (*rooms_)[i];
+      out.push_back({&r.session, *CategorySet::Default().Find(r.metadata.category())});
+    }
+    return out;
+  }
+
+  static TrainerOptions Options() {
+    TrainerOptions o;
+    o.runtime.pipeline.local_map.scans_per_map = kTourScans;
+    return o;
+  }
+
+  static roomcat::testing::TempDir* dir_;
+  static std::vector<sim::DatasetRoom>* rooms_;
+};
+
+roomcat::testing::TempDir* TrainerTest::dir_ = nullptr;
+std::vector<sim::DatasetRoom>* TrainerTest::rooms_ = nullptr;
+
+std::multiset<std::string> SerializedLaserExemplars(const RoomModel& m) {
+  std::multiset<std::string> out;
+  for (std::size_t i = 0; i < m.laser_exemplars.size(); ++i) {
+    out.insert(std::to_string(m.laser_categories[i]) + ":" +
+               lmvg::ToProto(m.laser_exemplars[i]).SerializeAsString());
+  }
+  return out;
+}
+
+TEST_F(TrainerTest, UpdateStacksTheNewRoomsOntoTheCurrentExemplars) {
+  ThreadPool pool({.num_threads = 2});
+  // Rooms are sorted by category: even indices hold one room per category.
+  auto even = Rooms([](std::size_t i) { return i % 2 == 0; });
+  auto odd = Rooms([](std::size_t i) { return i % 2 == 1; });
+  auto first = TrainModel(even, CategorySet::Default(), Options(), &pool);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  ASSERT_TRUE(first->has_laser() && first->has_vision());
+
+  TrainingReport report;
+  auto updated = UpdateModel(*first, odd, Options(), &pool, nullptr, &report);
+  ASSERT_TRUE(updated.ok()) << updated.status().ToString();
+  EXPECT_TRUE(report.incremental);
+  EXPECT_EQ(report.rooms, static_cast<int>(odd.size()));
+  // The learned vocabulary stays (the exemplar LMVGs were built on it).
+  EXPECT_EQ(laser::SerializeVocabulary(updated->vocabulary),
+            laser::SerializeVocabulary(first->vocabulary));
+  // Well under the size limits: nothing is compressed, so every current
+  // exemplar is kept and the new rooms add at least one per category.
+  EXPECT_EQ(report.laser_compression_epochs, 0);
+  const auto before = SerializedLaserExemplars(*first);
+  const auto after = SerializedLaserExemplars(*updated);
+  EXPECT_TRUE(std::includes(after.begin(), after.end(), before.begin(), before.end()));
+  EXPECT_GE(after.size(), before.size() + CategorySet::Default().size());
+  int vision_before = 0, vision_after = 0;
+  for (int c = 0; c < CategorySet::Default().size(); ++c) {
+    vision_before += static_cast<int>(first->vision.exemplars[c].rows());
+    vision_after += static_cast<int>(updated->vision.exemplars[c].rows());
+  }
+  EXPECT_GT(vision_after, vision_before);
+  EXPECT_GT(updated->vision.temperature, 0);
+  // It knows every room it has learned from.
+  std::vector<std::string> all;
+  for (const auto& r : *rooms_) all.push_back(r.session.session_id);
+  std::sort(all.begin(), all.end());
+  EXPECT_EQ(updated->training_sessions, all);
+  // And it round-trips through the stored form.
+  auto back = ModelFromProto(ModelToProto(*updated));
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->training_sessions, all);
+}
+
+TEST_F(TrainerTest, UpdateCompressesADictionaryThatOutgrowsItsLimit) {
+  ThreadPool pool({.num_threads = 2});
+  auto first = TrainModel(Rooms([](std::size_t i) { return i % 2 == 0; }), CategorySet::Default(),
+                          Options(), &pool);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  int vision_before = 0;
+  for (const auto& rows : first->vision.exemplars) vision_before += static_cast<int>(rows.rows());
+  // The new rooms' exemplars would take the vision dictionary past the limit.
+  TrainerOptions tight = Options();
+  tight.max_vision_exemplars = vision_before + 1;
+  TrainingReport report;
+  auto updated = UpdateModel(*first, Rooms([](std::size_t i) { return i % 2 == 1; }), tight,
+                             &pool, nullptr, &report);
+  ASSERT_TRUE(updated.ok()) << updated.status().ToString();
+  EXPECT_GT(report.vision_compression_epochs, 0);
+  int vision_after = 0;
+  for (const auto& rows : updated->vision.exemplars) {
+    EXPECT_GE(rows.rows(), 1);
+    vision_after += static_cast<int>(rows.rows());
+  }
+  EXPECT_LE(vision_after, tight.max_vision_exemplars);
+  EXPECT_EQ(report.vision_exemplars, vision_after);
+}
+
+TEST_F(TrainerTest, AnIncompressibleDictionaryIsRefusedAndNamesItsLimit) {
+  ThreadPool pool({.num_threads = 2});
+  auto first = TrainModel(Rooms([](std::size_t i) { return i % 2 == 0; }), CategorySet::Default(),
+                          Options(), &pool);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  // Fewer laser exemplars than MCABE can pick from distinct exemplars: every
+  // epoch keeps them all, so the limit cannot be met.
+  TrainerOptions tight = Options();
+  tight.max_laser_exemplars = CategorySet::Default().size();
+  auto updated = UpdateModel(*first, Rooms([](std::size_t i) { return i % 2 == 1; }), tight,
+                             &pool);
+  EXPECT_EQ(updated.status().code(), StatusCode::kFailedPrecondition)
+      << updated.status().ToString();
+  EXPECT_NE(updated.status().message().find("max_laser_exemplars"), std::string::npos)
+      << updated.status().ToString();
+}
+
+TEST_F(TrainerTest, UpdateOfOneCategoryKeepsTheOthersExemplars) {
+  ThreadPool pool({.num_threads = 2});
+  auto first = TrainModel(Rooms([](std::size_t i) { return i % 2 == 0; }), CategorySet::Default(),
+                          Options(), &pool);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  // Only the last odd room (one category) is new.
+  const std::size_t last = rooms_->size() % 2 == 0 ? rooms_->size() - 1 : rooms_->size() - 2;
+  auto one = Rooms([&](std::size_t i) { return i == last; });
+  ASSERT_EQ(one.size(), 1u);
+  auto updated = UpdateModel(*first, one, Options(), &pool);
+  ASSERT_TRUE(updated.ok()) << updated.status().ToString();
+  const CategoryId changed = one[0].category;
+  for (int c = 0; c < CategorySet::Default().size(); ++c) {
+    const auto n = [&](const RoomModel& m) {
+      return std::count(m.laser_categories.begin(), m.laser_categories.end(), c);
+    };
+    if (c == changed) {
+      EXPECT_GT(n(*updated), n(*first)) << CategorySet::Default().name(c);
+    } else {
+      EXPECT_EQ(n(*updated), n(*first)) << CategorySet::Default().name(c);
+      EXPECT_EQ(updated->vision.exemplars[c], first->vision.exemplars[c]);
+    }
+  }
+  // One category's parts cannot calibrate τ for all six: it is kept.
+  EXPECT_EQ(updated->vision.temperature, first->vision.temperature);
+}
+
+TEST_F(TrainerTest, UpdateRefusesWhatHasNoIncrementalForm) {
+  ThreadPool pool({.num_threads = 2});
+  auto even = Rooms([](std::size_t i) { return i % 2 == 0; });
+  auto first = TrainModel(even, CategorySet::Default(), Options(), &pool);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  TrainerOptions ap = Options();
+  ap.method = DictionaryMethod::kAffinityPropagation;
+  auto r = UpdateModel(*first, even, ap, &pool);
+  EXPECT_EQ(r.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(r.status().message().find("affinity propagation"), std::string::npos);
+  EXPECT_EQ(UpdateModel(RoomModel{}, even, Options(), &pool).status().code(),
+            StatusCode::kFailedPrecondition);
+  EXPECT_EQ(UpdateModel(*first, {}, Options(), &pool).status().code(),
+            StatusCode::kInvalidArgument);
+  TrainingRoom bad = even[0];
+  bad.category = 99;
+  auto out_of_range = UpdateModel(*first, {bad}, Options(), &pool);
+  EXPECT_EQ(out_of_range.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(out_of_range.status().message().find("99"), std::string::npos);
+}
+
+TEST_F(TrainerTest, ACancelledUpdateStopsWithCancelled) {
+  ThreadPool pool({.num_threads = 2});
+  auto first = TrainModel(Rooms([](std::size_t i) { return i % 2 == 0; }), CategorySet::Default(),
+                          Options(), &pool);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  std::atomic<int> polls{0};
+  // Stops at the third check: after some work has begun.
+  auto r = UpdateModel(*first, Rooms([](std::size_t i) { return i % 2 == 1; }), Options(), &pool,
+                       nullptr, nullptr, [&] { return ++polls > 2; });
+  EXPECT_EQ(r.status().code(), StatusCode::kCancelled) << r.status().ToString();
+}
+
+}  // namespace
+}  // namespace roomcat::categorize
