@@ -44,8 +44,12 @@ namespace {
 // Function multi-versioning: x86-64-v4 (AVX-512: 16-lane F2Row exps) or
 // x86-64-v3 (AVX2 + FMA) where the CPU has it, baseline x86-64 otherwise,
 // chosen at load time (the binary stays portable). The clones may differ in
-// float rounding of M·x, never in how ψ is scored.
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+// float rounding of M·x, never in how ψ is scored. Not under a sanitizer: the
+// IFUNC resolver runs while ld.so relocates the program, before the sanitizer
+// runtime is initialised, and GCC instruments it — a TSan build segfaulted
+// before main (deploy/sanitize.sh tsan, issue 10).
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && \
+    !defined(__SANITIZE_THREAD__) && !defined(__SANITIZE_ADDRESS__)
 #define ROOMCAT_SIMD_CLONES \
   __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
