@@ -57,12 +57,30 @@ RoomcatClient::RoomcatClient(std::shared_ptr<grpc::Channel> channel, ClientOptio
       stub_(v1::RoomCategorizer::NewStub(channel_)),
       health_(grpc::health::v1::Health::NewStub(channel_)) {}
 
-std::unique_ptr<grpc::ClientContext> RoomcatClient::NewContext() const {
-  auto ctx = std::make_unique<grpc::ClientContext>();
+void RoomcatClient::ContextDone::operator()(grpc::ClientContext* ctx) const {
+  {
+    std::lock_guard<std::mutex> lock(live->mutex);
+    live->contexts.erase(ctx);
+  }
+  delete ctx;
+}
+
+RoomcatClient::Context RoomcatClient::NewContext() const {
+  Context ctx(new grpc::ClientContext, ContextDone{live_.get()});
   ctx->set_deadline(std::chrono::system_clock::now() +
                     std::chrono::milliseconds(static_cast<int64_t>(options_.deadline_s * 1000)));
   if (!options_.token.empty()) ctx->AddMetadata("authorization", "Bearer " + options_.token);
+  std::lock_guard<std::mutex> lock(live_->mutex);
+  live_->contexts.insert(ctx.get());
+  // A context cancelled before its call starts cancels the call as it starts.
+  if (live_->cancelled) ctx->TryCancel();
   return ctx;
+}
+
+void RoomcatClient::CancelAll() {
+  std::lock_guard<std::mutex> lock(live_->mutex);
+  live_->cancelled = true;
+  for (grpc::ClientContext* ctx : live_->contexts) ctx->TryCancel();
 }
 
 Status RoomcatClient::CallError(const grpc::Status& s, const char* rpc) const {

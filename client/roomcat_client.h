@@ -6,9 +6,11 @@
 
 #include <chrono>
 #include <functional>
-#include <utility>
 #include <memory>
+#include <mutex>
+#include <set>
 #include <string>
+#include <utility>
 
 #include <grpcpp/grpcpp.h>
 
@@ -49,6 +51,11 @@ class RoomcatClient {
 
   Result<HealthReport> Health();
   Result<v1::ServerInfo> GetServerInfo();
+
+  // Cancels every call in flight (each ends CANCELLED) and every later one
+  // at its start: for an owner shutting down (a follower) that must not wait
+  // out a call's deadline on a hung server. Thread-safe; cannot be undone.
+  void CancelAll();
 
   // Dictionary versions.
   Result<v1::ListDictionariesResponse> ListDictionaries();
@@ -92,8 +99,20 @@ class RoomcatClient {
   const ClientOptions& options() const { return options_; }
 
  private:
+  // Calls in flight, so CancelAll can reach them.
+  struct LiveCalls {
+    std::mutex mutex;
+    std::set<grpc::ClientContext*> contexts;  // guarded by mutex
+    bool cancelled = false;                   // guarded by mutex
+  };
+  // Unregisters a context from LiveCalls when its call is done.
+  struct ContextDone {
+    LiveCalls* live;
+    void operator()(grpc::ClientContext* ctx) const;
+  };
+  using Context = std::unique_ptr<grpc::ClientContext, ContextDone>;
   // A context with the deadline and credentials of every call.
-  std::unique_ptr<grpc::ClientContext> NewContext() const;
+  Context NewContext() const;
   // gRPC failure → Status; "cannot reach roomcatd at ADDR" for transport errors.
   Status CallError(const grpc::Status& s, const char* rpc) const;
 
@@ -101,6 +120,7 @@ class RoomcatClient {
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::RoomCategorizer::Stub> stub_;
   std::unique_ptr<grpc::health::v1::Health::Stub> health_;
+  std::unique_ptr<LiveCalls> live_ = std::make_unique<LiveCalls>();
 };
 
 // "SERVING", "NOT_SERVING", ...

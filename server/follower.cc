@@ -49,6 +49,9 @@ void Follower::Shutdown() {
     stopping_ = true;
     if (watch_ctx_ != nullptr) watch_ctx_->TryCancel();
   }
+  // An export, list or upload in flight to a hung upstream would otherwise
+  // hold the join below for up to default_deadline_s.
+  if (upstream_) upstream_->CancelAll();
   wake_.notify_all();
   if (watch_thread_.joinable()) watch_thread_.join();
   if (forward_thread_.joinable()) forward_thread_.join();

@@ -14,3 +14,6 @@ if(TARGET roomcat_cli_eval)
     SOURCES eval_command_test.cc
     DEPS roomcat_cli_eval roomcat_core_sim)
 endif()
+roomcat_add_test(roomcat_client_test
+  SOURCES roomcat_client_test.cc
+  DEPS roomcat_client)
