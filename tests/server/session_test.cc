@@ -70,16 +70,29 @@ class SessionTest : public ::testing::Test {
     ASSERT_TRUE(model->has_laser());
     model_ = new categorize::RoomModel(std::move(*model));
     dictionary_ = new std::string(storage::SerializeDictionary(categorize::ModelToProto(*model_)));
-    // Rooms are sorted by category: the even ones hold one room per category.
-    std::vector<categorize::TrainingRoom> half;
-    for (std::size_t i = 0; i < training.size(); i += 2) half.push_back(training[i]);
-    auto half_model = categorize::TrainModel(half, CategorySet::Default(), options, &pool);
-    ASSERT_TRUE(half_model.ok()) << half_model.status().ToString();
-    half_dictionary_ =
-        new std::string(storage::SerializeDictionary(categorize::ModelToProto(*half_model)));
+  }
+  // A dictionary of the even rooms only (one per category: rooms are sorted
+  // by category), trained on first use: only one test needs it.
+  static const std::string& HalfDictionary() {
+    if (half_dictionary_ == nullptr) {
+      std::vector<categorize::TrainingRoom> half;
+      for (std::size_t i = 0; i < rooms_->size(); i += 2) {
+        const auto& r = (*rooms_)[i];
+        half.push_back({&r.session, *CategorySet::Default().Find(r.metadata.category())});
+      }
+      categorize::TrainerOptions options;
+      options.runtime = RuntimeOptionsFrom(Options("unused"));
+      ThreadPool pool({.num_threads = 2});
+      auto model = categorize::TrainModel(half, CategorySet::Default(), options, &pool);
+      EXPECT_TRUE(model.ok()) << model.status().ToString();
+      half_dictionary_ = new std::string(
+          model.ok() ? storage::SerializeDictionary(categorize::ModelToProto(*model)) : "");
+    }
+    return *half_dictionary_;
   }
   static void TearDownTestSuite() {
     delete half_dictionary_;
+    half_dictionary_ = nullptr;
     delete dictionary_;
     delete model_;
     delete rooms_;
@@ -363,7 +376,7 @@ v1::Dictionary ExportedContent(client::RoomcatClient& c, const std::string& vers
 
 TEST_F(SessionTest, IncrementalRetrainLearnsOnlyNewSessionsOnTopOfTheActiveVersion) {
   TempDir db;
-  auto server = ServerWithDictionary(db, half_dictionary_);
+  auto server = ServerWithDictionary(db, &HalfDictionary());
   client::RoomcatClient c(server->InProcessChannel(), {.deadline_s = 300});
   for (const auto& room : *rooms_) {
     ASSERT_TRUE(c.UploadSession(sensor::ToProto(room.session)).ok());
