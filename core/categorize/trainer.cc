@@ -411,7 +411,7 @@ Result<learning::CategoryMembers> StackIncrementally(
     DictionaryMethod method, learning::AffinityProvider& psi,
     const learning::CategoryMembers& current, const learning::CategoryMembers& batch,
     const learning::OnlineMcabeOptions& online, const CategorySet& categories, ThreadPool* pool,
-    int* compression_epochs) {
+    std::string_view modality, std::string_view limit_name, int* compression_epochs) {
   if (batch.total() == 0) return current;
   if (method == DictionaryMethod::kGreedy) {
     learning::CategoryMembers all = current;
@@ -426,7 +426,10 @@ Result<learning::CategoryMembers> StackIncrementally(
   RC_ASSIGN_OR_RETURN(auto learner, learning::OnlineMcabe::Create(psi, categories.size(), online,
                                                                   names, pool));
   RC_RETURN_IF_ERROR(learner.Seed(current));
-  RC_RETURN_IF_ERROR(learner.AddBatch(batch));
+  if (Status s = learner.AddBatch(batch); !s.ok()) {
+    return s.WithContext(std::string(modality) + " dictionary (raise " + std::string(limit_name) +
+                         " or retrain from scratch)");
+  }
   *compression_epochs = learner.history().back().compression_epochs;
   return learner.dictionary();
 }
@@ -490,14 +493,11 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
       RC_ASSIGN_OR_RETURN(auto psi, LaserAffinities(ptrs, options, pool, run, &matcher, &hashed));
       learning::MiniBatchOptions batching;
       batching.mcabe = options.laser_mcabe;
-      auto laser_stack = StackIncrementally(options.method, *psi, seed, batch,
-                                            OnlineOptions(batching, options.max_laser_exemplars),
-                                            categories, pool, &rep.laser_compression_epochs);
-      if (!laser_stack.ok()) {
-        return laser_stack.status().WithContext(
-            "laser dictionary (raise max_laser_exemplars or retrain from scratch)");
-      }
-      stacked = std::move(*laser_stack);
+      RC_ASSIGN_OR_RETURN(stacked,
+                          StackIncrementally(options.method, *psi, seed, batch,
+                                             OnlineOptions(batching, options.max_laser_exemplars),
+                                             categories, pool, "laser", "max_laser_exemplars",
+                                             &rep.laser_compression_epochs));
     }
     if (run.Stop()) return Cancelled();
     if (EveryCategoryHas(stacked)) {
@@ -553,15 +553,12 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
     if (batch.total() > 0) {
       run.Tell("vision dictionary", 0.85);
       RC_ASSIGN_OR_RETURN(auto psi, learning::VectorAffinityProvider::Create(vectors));
-      auto vision_stack =
+      RC_ASSIGN_OR_RETURN(
+          stacked,
           StackIncrementally(options.method, *psi, seed, batch,
                              OnlineOptions(options.vision_batching, options.max_vision_exemplars),
-                             categories, pool, &rep.vision_compression_epochs);
-      if (!vision_stack.ok()) {
-        return vision_stack.status().WithContext(
-            "vision dictionary (raise max_vision_exemplars or retrain from scratch)");
-      }
-      stacked = std::move(*vision_stack);
+                             categories, pool, "vision", "max_vision_exemplars",
+                             &rep.vision_compression_epochs));
     }
     if (run.Stop()) return Cancelled();
     if (EveryCategoryHas(stacked)) {
