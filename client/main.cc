@@ -1,6 +1,7 @@
 // roomcat: the command-line client.
 //
-//   roomcat [--server HOST:PORT] [--deadline SECONDS] [--token T] COMMAND [ARGS]
+//   roomcat [--server HOST:PORT] [--deadline SECONDS] [--token T] [--tls-ca PEM]
+//           [--attempts N] COMMAND [ARGS]
 //
 // Exit codes: 0 success; 1 the command failed (the server said no, bad
 // input); 2 usage error; 3 the server is up but not serving; 4 the server
@@ -29,7 +30,11 @@ using roomcat::client::kExitOk;
 using roomcat::client::kExitUsage;
 
 void PrintUsage(std::ostream& out) {
-  out << "usage: roomcat [--server HOST:PORT] [--deadline SECONDS] [--token TOKEN] COMMAND\n"
+  out << "usage: roomcat [--server HOST:PORT] [--deadline SECONDS] [--token TOKEN]\n"
+         "               [--tls-ca PEM] [--attempts N] COMMAND\n"
+         "  --server may list several servers, \"ipv4:H1:P1,H2:P2\" (or a DNS name of\n"
+         "  replicas): calls are spread over them, and a session that fails with\n"
+         "  UNAVAILABLE is streamed again, up to --attempts times in all (default 3).\n"
          "\n"
          "Talking to roomcatd (--server, default $ROOMCAT_SERVER or 127.0.0.1:50051):\n"
          "  health             server liveness, categorizer readiness, live RPCs\n"
@@ -59,6 +64,7 @@ void PrintUsage(std::ostream& out) {
 
 int main(int argc, char** argv) {
   ClientOptions options;
+  options.session_attempts = 3;  // a killed replica's session goes to another
   if (const char* env = std::getenv("ROOMCAT_SERVER"); env != nullptr && *env) {
     options.address = env;
   }
@@ -84,6 +90,15 @@ int main(int argc, char** argv) {
                   << "'\n";
         return kExitUsage;
       }
+    } else if (arg == "--attempts") {
+      const std::string v = value();
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (end == v.c_str() || *end != '\0' || n < 1 || n > 100) {
+        std::cerr << "roomcat: --attempts must be a whole number in 1..100, got '" << v << "'\n";
+        return kExitUsage;
+      }
+      options.session_attempts = static_cast<int>(n);
     } else if (arg == "--token") {
       options.token = value();
     } else if (arg == "--tls-ca") {

@@ -1,10 +1,12 @@
 #include "client/roomcat_client.h"
 
+#include <algorithm>
 #include <fstream>
 #include <optional>
 #include <sstream>
 #include <thread>
 
+#include "core/common/logging.h"
 #include "storage/sha256.h"
 
 namespace roomcat::client {
@@ -305,6 +307,26 @@ Result<v1::Categorization> RoomcatClient::StreamSession(
     const std::function<void(int, int)>& on_sent, uint32_t image_chunk_bytes) {
   if (image_chunk_bytes == 0) return InvalidArgumentError("image_chunk_bytes must be > 0");
   const std::vector<v1::SessionRequest> out = SessionMessages(session, image_chunk_bytes);
+  const int attempts = std::max(1, options_.session_attempts);
+  for (int attempt = 1;; ++attempt) {
+    Result<v1::Categorization> r = StreamSessionOnce(out, on_update, on_sent);
+    if (r.ok() || r.status().code() != StatusCode::kUnavailable || attempt >= attempts) return r;
+    {
+      std::lock_guard<std::mutex> lock(live_->mutex);
+      if (live_->cancelled) return r;
+    }
+    Logger("client")->warn("session failed ({}); retrying, attempt {} of {}",
+                           r.status().ToString(), attempt + 1, attempts);
+    // Give the channel a moment to mark the lost server down, so the retry
+    // is routed to one that is up.
+    std::this_thread::sleep_for(std::chrono::milliseconds(250 * attempt));
+  }
+}
+
+Result<v1::Categorization> RoomcatClient::StreamSessionOnce(
+    const std::vector<v1::SessionRequest>& out,
+    const std::function<void(const v1::SessionUpdate&)>& on_update,
+    const std::function<void(int, int)>& on_sent) {
   auto ctx = NewContext();
   auto stream = stub_->Session(ctx.get());
   std::optional<v1::Categorization> final_answer;

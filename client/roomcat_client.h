@@ -11,6 +11,7 @@
 #include <set>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <grpcpp/grpcpp.h>
 
@@ -30,6 +31,12 @@ struct ClientOptions {
   // notices a restarted server soon.
   int initial_reconnect_backoff_ms = 0;
   int max_reconnect_backoff_ms = 0;
+  // StreamSession: attempts in all when a session fails with UNAVAILABLE
+  // (the server went away, e.g. a killed replica). Streaming a recorded room
+  // again is safe (categorizing stores nothing), and with several servers
+  // behind the address (a DNS name of replicas, or "ipv4:H1:P1,H2:P2") the
+  // retry goes to one that is up. 1 = no retry.
+  int session_attempts = 1;
 };
 
 struct HealthReport {
@@ -80,7 +87,8 @@ class RoomcatClient {
   // odometry interleaved by stamp, images in chunks, then end. `on_update`
   // sees every progressive answer; `on_sent(done, total)` reports how many
   // messages went out. Returns the final answer. The deadline covers the
-  // whole session.
+  // whole session (each attempt, see ClientOptions::session_attempts; a
+  // retried session reports its progress again from the start).
   Result<v1::Categorization> StreamSession(
       const v1::RecordedSession& session,
       const std::function<void(const v1::SessionUpdate&)>& on_update = nullptr,
@@ -115,6 +123,11 @@ class RoomcatClient {
   Context NewContext() const;
   // gRPC failure → Status; "cannot reach roomcatd at ADDR" for transport errors.
   Status CallError(const grpc::Status& s, const char* rpc) const;
+  // One attempt of StreamSession.
+  Result<v1::Categorization> StreamSessionOnce(
+      const std::vector<v1::SessionRequest>& out,
+      const std::function<void(const v1::SessionUpdate&)>& on_update,
+      const std::function<void(int, int)>& on_sent);
 
   ClientOptions options_;
   std::shared_ptr<grpc::Channel> channel_;

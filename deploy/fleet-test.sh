@@ -2,8 +2,9 @@
 # Fleet on loopback (issue 10): one registry roomcatd and two replicas that
 # follow it, as separate processes, and the faults an operator worries about:
 #   1. a retrain on the registry reaches both replicas (time measured);
-#   2. kill -9 of a replica during a session: the caller's retry on the
-#      other replica gets the same answer the registry gives;
+#   2. kill -9 of the replica serving a session: the client (one channel
+#      over both replicas, --attempts) streams it again to the other one and
+#      gets the same answer the registry gives;
 #   3. kill -9 of the registry mid-retrain and mid-import: after a restart the
 #      store opens, no partial version is visible, every earlier version and
 #      training session is still there.
@@ -99,26 +100,41 @@ wait_for 60 same_active replica2 || fail "replica2 did not follow the retrain"
 t2=$(now)
 awk -v a="$t0" -v b="$t1" -v c="$t2" 'BEGIN { printf "[fleet]    retrain %.1f s; new version on both replicas %.2f s after it finished\n", b - a, c - b }'
 
-echo "[fleet] 2/3 kill -9 of replica1 during a session; the retry on replica2 answers"
+echo "[fleet] 2/3 kill -9 of the replica serving a session; the client's retry reaches the other"
 room=$(find "$work/ds/rooms" -mindepth 1 -maxdepth 1 -type d | sort | head -1)
 room_id=$(basename "$room")
 # The answer column of `roomcat categorize ROOM_DIR` (id, truth, fused answer, ...).
-answer_of() { rc "$1" categorize "$room" 2>/dev/null | awk -v id="$room_id" '$1 == id { print $3 }'; }
-expected=$(answer_of registry)
+answer_in() { awk -v id="$room_id" '$1 == id { print $3 }' "$1"; }
+rc registry categorize "$room" >"$work/expected.txt" 2>/dev/null || true
+expected=$(answer_in "$work/expected.txt")
 [ -n "$expected" ] || fail "the registry gave no answer for $room_id"
-rc replica1 categorize "$room" >"$work/killed.txt" 2>&1 &
+declare -A sessions_before
+for r in replica1 replica2; do sessions_before[$r]=$(grep -c ' started on dictionary' "$work/$r.log" || true); done
+# One client over both replicas (gRPC round robin); a session that fails
+# with UNAVAILABLE is streamed again (--attempts).
+"$roomcat" --server "ipv4:${addr[replica1]},${addr[replica2]}" --deadline 600 --attempts 3 \
+  categorize "$room" >"$work/failover.txt" 2>&1 &
 client=$!
-sleep 0.3
-kill -9 "${pids[replica1]}"; unset "pids[replica1]"
-if wait "$client"; then echo "[fleet]    (the session finished before the kill)"; fi
-answer=""
-for attempt in 1 2 3; do
-  answer=$(answer_of replica2 || true)
-  [ -n "$answer" ] && break
-  sleep 1
-done
-[ -n "$answer" ] && [ "$answer" = "$expected" ] || fail "replica2 answered '$answer', registry '$expected'"
-echo "[fleet]    replica2: $answer (registry: $expected)"
+serving=""
+session_started() {
+  local r n
+  for r in replica1 replica2; do
+    n=$(grep -c ' started on dictionary' "$work/$r.log" || true)
+    if [ "$n" -gt "${sessions_before[$r]}" ]; then serving=$r; return 0; fi
+  done
+  return 1
+}
+wait_for 60 session_started || fail "neither replica started the session"
+other=replica2; [ "$serving" = replica2 ] && other=replica1
+kill -9 "${pids[$serving]}"; unset "pids[$serving]"
+wait "$client" || fail "the client did not recover from the killed $serving: $(tail -3 "$work/failover.txt")"
+answer=$(answer_in "$work/failover.txt")
+[ "$answer" = "$expected" ] || fail "the failed-over session answered '$answer', the registry '$expected'"
+if grep -q 'retrying' "$work/failover.txt"; then
+  echo "[fleet]    $serving killed mid-session; the client streamed it again to $other: $answer (registry: $expected)"
+else
+  echo "[fleet]    (the session on $serving finished before the kill) $answer (registry: $expected)"
+fi
 
 echo "[fleet] 3/3 kill -9 of the registry mid-retrain and mid-import"
 # kill_registry_during WHAT SECONDS COMMAND...: runs the registry command in
@@ -146,5 +162,5 @@ after=$(grep -o 'trained on [0-9]* sessions' "$work/retrain2.txt" | tail -1)
 echo "[fleet]    after the restart the retrain used the same data: $after"
 head -c 300000000 /dev/zero >"$work/big.pb"
 kill_registry_during import 0.5 dict import "$work/big.pb"
-wait_for 30 same_active replica2 || fail "replica2 lost the registry after its restarts"
+wait_for 30 same_active "$other" || fail "$other lost the registry after its restarts"
 echo "[fleet] PASS: versions and sessions intact across kill -9; replicas followed"
