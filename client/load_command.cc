@@ -333,7 +333,10 @@ int RunLoadCommand(const ClientOptions& client_options, const std::vector<std::s
     return kExitFailed;
   }
 
-  auto client = RoomcatClient::Connect(client_options);
+  // Every failed session counts, by its status: no silent retries.
+  ClientOptions once = client_options;
+  once.session_attempts = 1;
+  auto client = RoomcatClient::Connect(once);
   if (!client.ok()) {
     std::cerr << "roomcat load: " << client.status().message() << "\n";
     return kExitUsage;
