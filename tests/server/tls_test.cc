@@ -104,23 +104,27 @@ class TlsTest : public ::testing::Test {
 TEST_F(TlsTest, AClientTrustingTheCertificateGetsAnswers) {
   auto server = RoomcatServer::Start(Options());
   ASSERT_TRUE(server.ok()) << server.status().ToString();
-  for (const std::string host : {"localhost", "127.0.0.1"}) {
-    auto client = client::RoomcatClient::Connect(
-        {.address = host + ":" + std::to_string((*server)->port()),
-         .deadline_s = 10,
-         .tls_ca_path = cert_});
-    ASSERT_TRUE(client.ok()) << client.status().ToString();
-    auto health = (*client)->Health();
-    ASSERT_TRUE(health.ok()) << host << ": " << health.status().ToString();
-    EXPECT_EQ(health->server, HealthCheckResponse::SERVING);
-    EXPECT_TRUE((*client)->ListDictionaries().ok());
-  }
+  // By IP (the certificate's IP SAN): a bare machine may resolve no
+  // "localhost" through gRPC's resolver.
+  auto client = client::RoomcatClient::Connect(
+      {.address = "127.0.0.1:" + std::to_string((*server)->port()),
+       .deadline_s = 10,
+       .tls_ca_path = cert_});
+  ASSERT_TRUE(client.ok()) << client.status().ToString();
+  auto health = (*client)->Health();
+  ASSERT_TRUE(health.ok()) << health.status().ToString();
+  EXPECT_EQ(health->server, HealthCheckResponse::SERVING);
+  EXPECT_TRUE((*client)->ListDictionaries().ok());
 }
 
 TEST_F(TlsTest, PlaintextAndUntrustedClientsAreRefused) {
   auto server = RoomcatServer::Start(Options());
   ASSERT_TRUE(server.ok()) << server.status().ToString();
-  const std::string address = "localhost:" + std::to_string((*server)->port());
+  const std::string address = "127.0.0.1:" + std::to_string((*server)->port());
+  auto trusted =
+      client::RoomcatClient::Connect({.address = address, .deadline_s = 10, .tls_ca_path = cert_});
+  ASSERT_TRUE(trusted.ok());
+  ASSERT_TRUE((*trusted)->ListDictionaries().ok()) << "the server must be reachable at all";
   auto plaintext = client::RoomcatClient::Connect({.address = address, .deadline_s = 3});
   ASSERT_TRUE(plaintext.ok());
   EXPECT_EQ((*plaintext)->ListDictionaries().status().code(), StatusCode::kUnavailable);
