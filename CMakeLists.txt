@@ -45,6 +45,17 @@ if(ROOMCAT_SANITIZE)
   endif()
   add_compile_options(-fsanitize=${ROOMCAT_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${ROOMCAT_SANITIZE})
+  if(ROOMCAT_SANITIZE MATCHES "thread" AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    # Headers must describe the libraries we link, and Debian's protobuf, gRPC
+    # and libstdc++ are built without TSan. Under __SANITIZE_THREAD__,
+    # protobuf's MapFieldBase grows two fields (map_field.h), so map code
+    # inlined into our binary read the uninstrumented libprotobuf's objects
+    # at the wrong offsets: a SEGV parsing auth.robot_tokens
+    # (AuthTest.*, issue 10). Our code is still instrumented by -fsanitize.
+    # ROOMCAT_TSAN tells our own code (fast_matcher.cc) what the macro no longer does.
+    add_compile_options(-U__SANITIZE_THREAD__)
+    add_compile_definitions(ROOMCAT_TSAN=1)
+  endif()
 endif()
 
 # ---- dependencies, the way Debian 12 ships them ----

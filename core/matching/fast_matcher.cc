@@ -47,9 +47,10 @@ namespace {
 // float rounding of M·x, never in how ψ is scored. Not under a sanitizer: the
 // IFUNC resolver runs while ld.so relocates the program, before the sanitizer
 // runtime is initialised, and GCC instruments it — a TSan build segfaulted
-// before main (deploy/sanitize.sh tsan, issue 10).
+// before main (deploy/sanitize.sh tsan, issue 10). A gcc TSan build
+// undefines __SANITIZE_THREAD__ and defines ROOMCAT_TSAN (CMakeLists.txt).
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && \
-    !defined(__SANITIZE_THREAD__) && !defined(__SANITIZE_ADDRESS__)
+    !defined(__SANITIZE_THREAD__) && !defined(ROOMCAT_TSAN) && !defined(__SANITIZE_ADDRESS__)
 #define ROOMCAT_SIMD_CLONES \
   __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
