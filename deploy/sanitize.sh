@@ -6,11 +6,15 @@
 #   asan: -DROOMCAT_SANITIZE=address,undefined in build-asan/, the whole test
 #         suite (ctest), halting on the first UBSan report;
 #   tsan: -DROOMCAT_SANITIZE=thread in build-tsan/, the server tests and the
-#         thread-pool tests (the concurrent code), compute threads included.
+#         thread-pool tests (the concurrent code), compute threads included;
+#         reports are collected, not fatal at once, and sorted by
+#         deploy/tsan_summary.py (roomcat code vs library internals).
 # Environment: CXX/CC (compiler, default the system one), SANITIZE_JOBS (2),
 #   ASAN_BUILD_DIR / TSAN_BUILD_DIR, SANITIZE_CMAKE_ARGS (extra configure
 #   arguments, e.g. -DROOMCAT_BUILD_FUZZERS=ON with clang to share the build
-#   with deploy/fuzz.sh), SANITIZE_TESTS (ctest -R regex to narrow a run).
+#   with deploy/fuzz.sh), SANITIZE_TESTS (ctest -R regex to narrow a run),
+#   SANITIZE_TEST_TIMEOUT (seconds per test, default 3600: under ASan each
+#   Session test retrains its fixture in its own process).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -24,7 +28,8 @@ configure() {  # dir sanitizers
   # (build-asan had lost baselines); the run means every area of this tree.
   # SANITIZE_CMAKE_ARGS=-DROOMCAT_CORE_AREAS=... still narrows (it comes later).
   cmake -S . -B "$1" -UROOMCAT_CORE_AREAS -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROOMCAT_BUILD_TESTS=ON \
-    -DROOMCAT_SANITIZE="$2" -DROOMCAT_WERROR=OFF "${extra[@]}" >"$1/roomcat.configure.log" 2>&1 \
+    -DROOMCAT_SANITIZE="$2" -DROOMCAT_WERROR=OFF \
+    -DROOMCAT_TEST_TIMEOUT="${SANITIZE_TEST_TIMEOUT:-3600}" "${extra[@]}" >"$1/roomcat.configure.log" 2>&1 \
     || { cat "$1/roomcat.configure.log" >&2; exit 1; }
 }
 
@@ -36,7 +41,7 @@ run_asan() {
   echo "[sanitize] ASan + UBSan: the test suite"
   ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:detect_stack_use_after_return=1:strict_string_checks=1} \
   UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1} \
-    ctest --test-dir "$dir" --output-on-failure -j"$jobs" --timeout 1800 \
+    ctest --test-dir "$dir" --output-on-failure -j"$jobs" \
       ${SANITIZE_TESTS:+-R "$SANITIZE_TESTS"}
 }
 
@@ -53,9 +58,24 @@ run_tsan() {
   [[ -n $suites ]] || { echo "[sanitize] no suites listed by roomcat_server_test" >&2; exit 1; }
   local regex="^(ThreadPool[A-Za-z]*|${suites})\\."
   echo "[sanitize] TSan: server and thread-pool tests: ${SANITIZE_TESTS:-$regex}"
-  TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1} \
-    ctest --test-dir "$dir" --output-on-failure -j1 --timeout 1800 \
-      -R "${SANITIZE_TESTS:-$regex}"
+  # Reports go to files (one per test process) and the run goes on past
+  # them: with Debian's uninstrumented gRPC a clean TSan run is not possible
+  # (deploy/tsan.supp says why), so every report is sorted for review by
+  # deploy/tsan_summary.py, and the run fails on any report or test failure.
+  local reports; reports=$(realpath -m "$dir/tsan-reports")
+  rm -rf "$reports"; mkdir -p "$reports"
+  local rc=0
+  TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=0:second_deadlock_stack=1:ignore_noninstrumented_modules=1:suppressions=$PWD/deploy/tsan.supp:log_path=$reports/tsan} \
+    ctest --test-dir "$dir" --output-on-failure -j1 \
+      -R "${SANITIZE_TESTS:-$regex}" || rc=$?
+  shopt -s nullglob
+  local logs=("$reports"/tsan.*)
+  if ((${#logs[@]})); then
+    python3 deploy/tsan_summary.py "${logs[@]}" | tee "$reports/summary.txt"
+    echo "[sanitize] TSan reports: $reports/ (summary.txt)" >&2
+    exit 1
+  fi
+  ((rc == 0)) || exit "$rc"
 }
 
 case "$mode" in

@@ -1,5 +1,9 @@
 include(GoogleTest)
 
+# ctest's --timeout does not override a TIMEOUT property, so a slow build (a
+# sanitizer makes each Session fixture retrain take minutes) raises this.
+set(ROOMCAT_TEST_TIMEOUT 600 CACHE STRING "Seconds each discovered test may run under ctest")
+
 # roomcat_add_test(<name> SOURCES ... DEPS ...): a GoogleTest program whose
 # tests ctest discovers one by one.
 function(roomcat_add_test name)
@@ -8,7 +12,7 @@ function(roomcat_add_test name)
   roomcat_target_defaults(${name})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} roomcat_testing GTest::gtest GTest::gmock
                         GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${ROOMCAT_TEST_TIMEOUT})
 endfunction()
 
 if(ROOMCAT_BUILD_TESTS)
