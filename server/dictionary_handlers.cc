@@ -157,7 +157,11 @@ class WatchReactor : public grpc::ServerWriteReactor<v1::DictionaryEvent> {
  public:
   WatchReactor(DictionaryRegistry* registry, const v1::WatchDictionariesRequest& request)
       : registry_(registry) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    // Lock order: the registry's listener lock, then mutex_ (OnEvent runs
+    // under the former), so mutex_ is not held across Subscribe. Until
+    // Subscribe returns no other thread sees this reactor; after it, OnEvent
+    // only queues until started_, so nothing is written or finished (and
+    // OnDone cannot run) before subscription_ is set.
     if (request.send_current()) {
       if (auto active = registry->Active()) {
         v1::DictionaryEvent e;
@@ -167,6 +171,8 @@ class WatchReactor : public grpc::ServerWriteReactor<v1::DictionaryEvent> {
       }
     }
     subscription_ = registry->Subscribe([this](const v1::DictionaryEvent& e) { OnEvent(e); });
+    std::lock_guard<std::mutex> lock(mutex_);
+    started_ = true;
     MaybeWriteLocked();
   }
 
@@ -198,8 +204,7 @@ class WatchReactor : public grpc::ServerWriteReactor<v1::DictionaryEvent> {
     if (finished_) return;
     if (e.kind() == v1::DictionaryEvent::KIND_UNSPECIFIED) {  // server stopping
       ending_ = true;
-      if (!writing_) FinishLocked(grpc::Status(grpc::StatusCode::UNAVAILABLE,
-                                               "roomcatd is shutting down"));
+      MaybeWriteLocked();  // finishes once the pending events are written
       return;
     }
     pending_.push_back(e);
@@ -207,7 +212,7 @@ class WatchReactor : public grpc::ServerWriteReactor<v1::DictionaryEvent> {
   }
 
   void MaybeWriteLocked() {
-    if (finished_ || writing_) return;
+    if (!started_ || finished_ || writing_) return;
     if (pending_.empty()) {
       if (ending_) FinishLocked(grpc::Status(grpc::StatusCode::UNAVAILABLE,
                                              "roomcatd is shutting down"));
@@ -227,6 +232,7 @@ class WatchReactor : public grpc::ServerWriteReactor<v1::DictionaryEvent> {
   int subscription_ = 0;
   std::mutex mutex_;
   std::deque<v1::DictionaryEvent> pending_;  // guarded by mutex_; front is in flight
+  bool started_ = false;                     // guarded by mutex_; the constructor is done
   bool writing_ = false;                     // guarded by mutex_
   bool ending_ = false;                      // guarded by mutex_
   bool finished_ = false;                    // guarded by mutex_

@@ -80,6 +80,13 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
     log->info("robot tokens required ({} robots)", options.auth().robot_tokens_size());
   }
   self->service_ = std::make_unique<RoomCategorizerService>(self.get());
+  // Made before the server starts: handlers read follower_ (a follower
+  // refuses Retrain), so it must not change once calls can arrive. It is
+  // started (threads, upstream) only once this server is listening.
+  if (!options.upstream_address().empty()) {
+    self->follower_ =
+        std::make_unique<Follower>(options, self->registry_.get(), self->training_.get());
+  }
 
   RC_ASSIGN_OR_RETURN(auto credentials, MakeCredentials(options.tls()));
   grpc::EnableDefaultHealthCheckService(true);
@@ -118,9 +125,7 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
       [health](bool ready) { health->SetServingStatus(kHealthServiceName, ready); });
   log->info("listening on {} ({} compute threads, queue {})", self->address(),
             self->compute_->num_threads(), self->compute_->max_queue());
-  if (!options.upstream_address().empty()) {
-    self->follower_ =
-        std::make_unique<Follower>(options, self->registry_.get(), self->training_.get());
+  if (self->follower_) {
     RC_RETURN_IF_ERROR(self->follower_->Start().WithContext("upstream_address"));
   }
   return self;
