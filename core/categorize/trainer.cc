@@ -1,7 +1,9 @@
 #include "core/categorize/trainer.h"
 
 #include <algorithm>
+#include <functional>
 #include <mutex>
+#include <string_view>
 
 #include "core/common/logging.h"
 #include "core/common/options.h"
@@ -122,6 +124,27 @@ bool EveryCategoryHas(const learning::CategoryMembers& m) {
                      [](const auto& ids) { return !ids.empty(); });
 }
 
+// step(i) for i in [0, n) on the pool. A failed step's status comes back
+// first (lowest i, with its context), then cancellation; each finished step
+// moves `stage`'s progress from `from` towards `to`.
+Status ParallelSteps(ThreadPool* pool, std::size_t n, const Run& run, std::string_view stage,
+                     double from, double to, const std::function<Status(std::size_t)>& step) {
+  std::vector<Status> status(n);
+  std::mutex progress_mutex;
+  std::size_t done = 0;
+  ParallelFor(pool, n, [&](std::size_t i) {
+    if (run.Stop()) return;
+    status[i] = step(i);
+    if (!status[i].ok()) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    ++done;
+    run.Tell(stage, from + (to - from) * static_cast<double>(done) / static_cast<double>(n));
+  });
+  for (const Status& s : status) RC_RETURN_IF_ERROR(s);
+  if (run.Stop()) return Cancelled();
+  return Status::Ok();
+}
+
 // Step 2 of training: one LMVG per short tour, rooms in parallel, over
 // `vocabulary`. Progress runs from `from` to `to`.
 Result<LabelledGraphs> BuildLmvgs(const std::vector<TrainingRoom>& rooms,
@@ -131,23 +154,14 @@ Result<LabelledGraphs> BuildLmvgs(const std::vector<TrainingRoom>& rooms,
   LabelledGraphs out;
   if (vocabulary.empty()) return out;
   std::vector<std::vector<lmvg::Graph>> room_graphs(rooms.size());
-  std::vector<Status> room_status(rooms.size());
-  std::mutex progress_mutex;
-  int rooms_done = 0;
-  ParallelFor(pool, rooms.size(), [&](std::size_t r) {
-    if (run.Stop()) return;
-    auto tours = laser::BuildSessionLmvgs(*rooms[r].session, vocabulary, options.runtime.pipeline);
-    if (!tours.ok()) {
-      room_status[r] = tours.status().WithContext("room " + rooms[r].session->session_id);
-      return;
-    }
-    for (auto& t : *tours) room_graphs[r].push_back(std::move(t.graph));
-    std::lock_guard<std::mutex> lock(progress_mutex);
-    ++rooms_done;
-    run.Tell("lmvg", from + (to - from) * rooms_done / static_cast<double>(rooms.size()));
-  });
-  for (const Status& s : room_status) RC_RETURN_IF_ERROR(s);
-  if (run.Stop()) return Cancelled();
+  RC_RETURN_IF_ERROR(
+      ParallelSteps(pool, rooms.size(), run, "lmvg", from, to, [&](std::size_t r) -> Status {
+        auto tours =
+            laser::BuildSessionLmvgs(*rooms[r].session, vocabulary, options.runtime.pipeline);
+        if (!tours.ok()) return tours.status().WithContext("room " + rooms[r].session->session_id);
+        for (auto& t : *tours) room_graphs[r].push_back(std::move(t.graph));
+        return Status::Ok();
+      }));
   for (std::size_t r = 0; r < rooms.size(); ++r) {
     for (auto& g : room_graphs[r]) {
       out.graphs.push_back(std::move(g));
@@ -158,18 +172,16 @@ Result<LabelledGraphs> BuildLmvgs(const std::vector<TrainingRoom>& rooms,
 }
 
 // ψ between LMVGs (SPEC §7) as an affinity provider, polling cancellation.
+// The provider's function owns the matcher and the hashed graphs.
 Result<std::unique_ptr<learning::FunctionAffinityProvider>> LaserAffinities(
     const std::vector<const lmvg::Graph*>& graphs, const TrainerOptions& options,
-    ThreadPool* pool, const Run& run, std::shared_ptr<matching::BatchMatcher>* matcher_out,
-    std::shared_ptr<std::vector<matching::HashedGraph>>* hashed_out) {
+    ThreadPool* pool, const Run& run) {
   RC_ASSIGN_OR_RETURN(auto fast, matching::MakeFastMatcher(options.runtime.matching));
   auto batch = std::make_shared<matching::BatchMatcher>(
       std::shared_ptr<const matching::GraphMatcher>(std::move(fast)), options.runtime.batch,
       nullptr);
   auto hashed = std::make_shared<std::vector<matching::HashedGraph>>();
   for (const lmvg::Graph* g : graphs) hashed->push_back(matching::Hashed(*g));
-  *matcher_out = batch;
-  *hashed_out = hashed;
   const Run* r = &run;
   return learning::FunctionAffinityProvider::Create(
       static_cast<int>(graphs.size()),
@@ -201,23 +213,13 @@ Result<LabelledParts> ExtractVisionParts(const std::vector<TrainingRoom>& rooms,
     }
   }
   out.image_features.resize(images.size());
-  std::vector<Status> image_status(images.size());
-  std::mutex progress_mutex;
-  int images_done = 0;
-  ParallelFor(pool, images.size(), [&](std::size_t i) {
-    if (run.Stop()) return;
-    auto parts = parts_extractor.Extract(vision::ViewOf(*images[i]));
-    if (!parts.ok()) {
-      image_status[i] = parts.status().WithContext("training image " + std::to_string(i));
-      return;
-    }
-    out.image_features[i] = std::move(parts->features);
-    std::lock_guard<std::mutex> lock(progress_mutex);
-    ++images_done;
-    run.Tell("vision parts", from + (to - from) * images_done / static_cast<double>(images.size()));
-  });
-  for (const Status& s : image_status) RC_RETURN_IF_ERROR(s);
-  if (run.Stop()) return Cancelled();
+  RC_RETURN_IF_ERROR(ParallelSteps(
+      pool, images.size(), run, "vision parts", from, to, [&](std::size_t i) -> Status {
+        auto parts = parts_extractor.Extract(vision::ViewOf(*images[i]));
+        if (!parts.ok()) return parts.status().WithContext("training image " + std::to_string(i));
+        out.image_features[i] = std::move(parts->features);
+        return Status::Ok();
+      }));
   for (std::size_t i = 0; i < images.size(); ++i) {
     const auto& f = out.image_features[i];
     for (int r = 0; r < f.rows(); ++r) {
@@ -344,9 +346,7 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
     run.Tell("laser dictionary", 0.4);
     std::vector<const lmvg::Graph*> ptrs;
     for (const auto& g : laser.graphs) ptrs.push_back(&g);
-    std::shared_ptr<matching::BatchMatcher> matcher;
-    std::shared_ptr<std::vector<matching::HashedGraph>> hashed;
-    RC_ASSIGN_OR_RETURN(auto psi, LaserAffinities(ptrs, options, pool, run, &matcher, &hashed));
+    RC_ASSIGN_OR_RETURN(auto psi, LaserAffinities(ptrs, options, pool, run));
     RC_ASSIGN_OR_RETURN(auto exemplars, SelectDictionary(options.method, *psi, graph_members,
                                                          options, false, pool));
     for (int c = 0; c < exemplars.num_categories(); ++c) {
@@ -488,9 +488,7 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
     learning::CategoryMembers stacked = seed;
     if (batch.total() > 0) {
       run.Tell("laser dictionary", 0.35);
-      std::shared_ptr<matching::BatchMatcher> matcher;
-      std::shared_ptr<std::vector<matching::HashedGraph>> hashed;
-      RC_ASSIGN_OR_RETURN(auto psi, LaserAffinities(ptrs, options, pool, run, &matcher, &hashed));
+      RC_ASSIGN_OR_RETURN(auto psi, LaserAffinities(ptrs, options, pool, run));
       learning::MiniBatchOptions batching;
       batching.mcabe = options.laser_mcabe;
       RC_ASSIGN_OR_RETURN(stacked,
