@@ -1,13 +1,13 @@
 #include "client/dataset_command.h"
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <set>
 
+#include "client/parse_number.h"
 #include "client/progress.h"
 #include "core/common/categories.h"
 #include "core/sim/dataset.h"
@@ -35,11 +35,6 @@ void Usage() {
                "  --plans defaults to %s, --images to %s (generated images "
                "when absent)\n",
                kDefaultPlans, kDefaultImages);
-}
-
-bool ParseInt(const std::string& s, long long* out) {
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), *out);
-  return ec == std::errc() && p == s.data() + s.size();
 }
 
 double Percentile(std::vector<double> v, double q) {
@@ -70,7 +65,7 @@ int Build(const std::vector<std::string>& args) {
       o.preset = v;
       have_preset = true;
     } else if (a == "--seed") {
-      if (!ParseInt(v, &n) || n < 0) {
+      if (!ParseNumber(v, &n) || n < 0) {
         std::fprintf(
             stderr,
             "roomcat dataset build: --seed must be a non-negative integer\n");
@@ -91,7 +86,7 @@ int Build(const std::vector<std::string>& args) {
       }
     } else if (a == "--rooms-per-category" || a == "--scans-per-tour" ||
                a == "--threads") {
-      if (!ParseInt(v, &n) || n < 0 || n > 1000000) {
+      if (!ParseNumber(v, &n) || n < 0 || n > 1000000) {
         std::fprintf(
             stderr,
             "roomcat dataset build: %s must be a non-negative integer\n",

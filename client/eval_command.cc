@@ -1,7 +1,6 @@
 #include "client/eval_command.h"
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +9,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "client/parse_number.h"
 #include "client/progress.h"
 #include "core/categorize/trainer.h"
 #include "core/common/thread_pool.h"
@@ -86,11 +86,6 @@ struct Args {
   // The normalization experiment's variant fixed before any run (issue 8).
   std::string a_priori_variant = "product";
 };
-
-bool ParseLong(const std::string& s, long* out) {
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), *out);
-  return ec == std::errc() && p == s.data() + s.size();
-}
 
 std::vector<std::string> Split(const std::string& s) {
   std::vector<std::string> out;
@@ -910,13 +905,13 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
         return 2;
       }
       args.folds = *s;
-    } else if (a == "--seed" && ParseLong(v, &n) && n >= 0) {
+    } else if (a == "--seed" && ParseNumber(v, &n) && n >= 0) {
       args.seed = static_cast<uint64_t>(n);
-    } else if (a == "--threads" && ParseLong(v, &n) && n >= 1) {
+    } else if (a == "--threads" && ParseNumber(v, &n) && n >= 1) {
       args.threads = static_cast<int>(n);
-    } else if (a == "--max-images-per-room" && ParseLong(v, &n) && n >= 1) {
+    } else if (a == "--max-images-per-room" && ParseNumber(v, &n) && n >= 1) {
       args.max_images = static_cast<int>(n);
-    } else if (a == "--inner-folds" && ParseLong(v, &n) && n >= 0) {
+    } else if (a == "--inner-folds" && ParseNumber(v, &n) && n >= 0) {
       args.inner_folds = static_cast<int>(n);
     } else if (a == "--vision-model") {
       args.vision_model = v;
@@ -926,7 +921,7 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
       args.tour_lengths.clear();
       args.tour_lengths_given = true;
       for (const auto& t : Split(v)) {
-        if (!ParseLong(t, &n) || n < 10) {
+        if (!ParseNumber(t, &n) || n < 10) {
           std::cerr << "roomcat eval: bad tour length '" << t << "'\n";
           return 2;
         }

@@ -13,6 +13,7 @@
 #include <random>
 #include <thread>
 
+#include "client/parse_number.h"
 #include "client/server_commands.h"
 #if ROOMCAT_LOAD_DATASET
 #include "core/sensor/sensor_proto.h"
@@ -33,18 +34,6 @@ constexpr char kUsage[] =
     "  latency percentiles of the OK sessions and the errors by gRPC status.\n"
     "  Without --dataset it sends generated laser-only rooms of K scans (225).\n"
     "  Refuses a non-loopback --server unless --allow-remote.\n";
-
-template <typename T>
-bool ParseNumber(const std::string& s, T* out) {
-  if constexpr (std::is_floating_point_v<T>) {
-    char* end = nullptr;
-    *out = std::strtod(s.c_str(), &end);
-    return !s.empty() && end == s.c_str() + s.size() && std::isfinite(*out);
-  } else {
-    auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), *out);
-    return ec == std::errc() && p == s.data() + s.size();
-  }
-}
 
 void SetStamp(double t, v1::Header* header) {
   const double sec = std::floor(t);

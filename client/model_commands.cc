@@ -1,21 +1,19 @@
 #include "client/model_commands.h"
 
 #include <algorithm>
-#include <charconv>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
 #include <set>
 
-#include <google/protobuf/io/coded_stream.h>
-#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
-
+#include "client/parse_number.h"
 #include "client/progress.h"
 #include "client/server_commands.h"
 #include "core/categorize/trainer.h"
 #include "core/sensor/sensor_proto.h"
 #include "core/sim/dataset.h"
+#include "proto/deterministic.h"
 
 namespace roomcat::client {
 namespace {
@@ -36,11 +34,6 @@ constexpr char kCategorizeUsage[] =
     "  (--oneshot: the Categorize RPC) and prints the laser, vision and fused\n"
     "  distributions; with several labelled rooms, the accuracy.\n";
 
-bool ParseInt(const std::string& s, long* out) {
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), *out);
-  return ec == std::errc() && p == s.data() + s.size();
-}
-
 // Every K-th flat (sorted by id) is held out; K = 0 holds out nothing.
 // Splitting by flat keeps correlated rooms of one flat on one side.
 std::pair<std::vector<std::filesystem::path>, std::vector<std::filesystem::path>> SplitByFlat(
@@ -59,17 +52,6 @@ std::pair<std::vector<std::filesystem::path>, std::vector<std::filesystem::path>
         .push_back(dataset.room_dirs[r]);
   }
   return {train, test};
-}
-
-std::string SerializeDeterministic(const google::protobuf::Message& m) {
-  std::string out;
-  {
-    google::protobuf::io::StringOutputStream stream(&out);
-    google::protobuf::io::CodedOutputStream coded(&stream);
-    coded.SetSerializationDeterministic(true);
-    m.SerializeToCodedStream(&coded);
-  }
-  return out;
 }
 
 int Fail(const Status& s) {
@@ -100,9 +82,9 @@ int RunTrain(const std::vector<std::string>& args) {
     if (args[i] == "--dataset" && next(&dataset_dir)) continue;
     if (args[i] == "--out" && next(&out_path)) continue;
     if (args[i] == "--method" && next(&method)) continue;
-    if (args[i] == "--test-every" && next(&v) && ParseInt(v, &test_every) && test_every >= 0) continue;
-    if (args[i] == "--max-images-per-room" && next(&v) && ParseInt(v, &max_images) && max_images >= 0) continue;
-    if (args[i] == "--threads" && next(&v) && ParseInt(v, &threads) && threads >= 0) continue;
+    if (args[i] == "--test-every" && next(&v) && ParseNumber(v, &test_every) && test_every >= 0) continue;
+    if (args[i] == "--max-images-per-room" && next(&v) && ParseNumber(v, &max_images) && max_images >= 0) continue;
+    if (args[i] == "--threads" && next(&v) && ParseNumber(v, &threads) && threads >= 0) continue;
     std::cerr << "roomcat train: bad argument '" << args[i] << "'\n" << kTrainUsage;
     return kExitUsage;
   }
@@ -147,7 +129,7 @@ int RunTrain(const std::vector<std::string>& args) {
       [&](std::string_view stage, double f) { bar.Update(f, stage); }, &report);
   if (!model.ok()) return Fail(model.status());
   bar.Done();
-  const std::string bytes = SerializeDeterministic(categorize::ModelToProto(*model));
+  const std::string bytes = proto::SerializeDeterministic(categorize::ModelToProto(*model));
   {
     std::ofstream out(out_path, std::ios::binary | std::ios::trunc);
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
@@ -176,8 +158,8 @@ int RunCategorize(const ClientOptions& options, const std::vector<std::string>& 
     if (args[i] == "--oneshot") {
       oneshot = true;
     } else if (args[i] == "--dataset" && next(&dataset_dir)) {
-    } else if (args[i] == "--test-every" && next(&v) && ParseInt(v, &test_every) && test_every > 0) {
-    } else if (args[i] == "--max-images" && next(&v) && ParseInt(v, &max_images) && max_images >= 0) {
+    } else if (args[i] == "--test-every" && next(&v) && ParseNumber(v, &test_every) && test_every > 0) {
+    } else if (args[i] == "--max-images" && next(&v) && ParseNumber(v, &max_images) && max_images >= 0) {
     } else if (!args[i].empty() && args[i][0] != '-') {
       room_dirs.push_back(args[i]);
     } else {
@@ -276,7 +258,7 @@ int RunUpload(const ClientOptions& options, const std::vector<std::string>& args
   for (std::size_t i = 0; i < args.size(); ++i) {
     if (args[i] == "--dataset" && i + 1 < args.size()) {
       dataset_dir = args[++i];
-    } else if (args[i] == "--test-every" && i + 1 < args.size() && ParseInt(args[i + 1], &test_every) &&
+    } else if (args[i] == "--test-every" && i + 1 < args.size() && ParseNumber(args[i + 1], &test_every) &&
                test_every >= 0) {
       ++i;
     } else if (!args[i].empty() && args[i][0] != '-') {

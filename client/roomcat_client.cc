@@ -310,10 +310,9 @@ Result<v1::Categorization> RoomcatClient::StreamSession(
   const int attempts = std::max(1, options_.session_attempts);
   for (int attempt = 1;; ++attempt) {
     Result<v1::Categorization> r = StreamSessionOnce(out, on_update, on_sent);
-    if (r.ok() || r.status().code() != StatusCode::kUnavailable || attempt >= attempts) return r;
-    {
-      std::lock_guard<std::mutex> lock(live_->mutex);
-      if (live_->cancelled) return r;
+    if (r.ok() || r.status().code() != StatusCode::kUnavailable || attempt >= attempts ||
+        live_->Cancelled()) {
+      return r;
     }
     Logger("client")->warn("session failed ({}); retrying, attempt {} of {}",
                            r.status().ToString(), attempt + 1, attempts);

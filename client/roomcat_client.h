@@ -112,6 +112,10 @@ class RoomcatClient {
     std::mutex mutex;
     std::set<grpc::ClientContext*> contexts;  // guarded by mutex
     bool cancelled = false;                   // guarded by mutex
+    bool Cancelled() {
+      std::lock_guard<std::mutex> lock(mutex);
+      return cancelled;
+    }
   };
   // Unregisters a context from LiveCalls when its call is done.
   struct ContextDone {

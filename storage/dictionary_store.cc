@@ -2,11 +2,9 @@
 
 #include <chrono>
 
-#include <google/protobuf/io/coded_stream.h>
-#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
-
 #include "core/common/clock.h"
 #include "core/common/logging.h"
+#include "proto/deterministic.h"
 #include "storage/sha256.h"
 
 namespace roomcat::storage {
@@ -241,16 +239,7 @@ Status ValidateDictionary(const v1::Dictionary& d) {
   return Status::Ok();
 }
 
-std::string SerializeDictionary(const v1::Dictionary& d) {
-  std::string out;
-  {
-    google::protobuf::io::StringOutputStream stream(&out);
-    google::protobuf::io::CodedOutputStream coded(&stream);
-    coded.SetSerializationDeterministic(true);
-    d.SerializeToCodedStream(&coded);
-  }
-  return out;
-}
+std::string SerializeDictionary(const v1::Dictionary& d) { return proto::SerializeDeterministic(d); }
 
 std::unique_ptr<DictionaryStore> NewSqliteDictionaryStore(Database* db) {
   return std::make_unique<SqliteDictionaryStore>(db);
