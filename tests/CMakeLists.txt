@@ -22,6 +22,11 @@ if(ROOMCAT_BUILD_TESTS)
       ROOMCAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       ROOMCAT_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_link_libraries(roomcat_testing PUBLIC roomcat_core_common GTest::gtest)
+  if(TARGET roomcat_core_categorize AND TARGET roomcat_core_sim)
+    add_library(roomcat_testing_rooms testing/procedural_rooms.cc)
+    roomcat_target_defaults(roomcat_testing_rooms)
+    target_link_libraries(roomcat_testing_rooms PUBLIC roomcat_core_categorize roomcat_core_sim)
+  endif()
 
   set(_test_dirs core/common)
   foreach(area ${ROOMCAT_CORE_AREAS})

@@ -3,5 +3,5 @@
 if(TARGET roomcat_server_lib)
   roomcat_add_bench(roomcat_service_bench
     SOURCES ${CMAKE_CURRENT_LIST_DIR}/service_bench.cc
-    DEPS roomcat_server_lib roomcat_client roomcat_core_sim roomcat_testing)
+    DEPS roomcat_server_lib roomcat_client roomcat_core_sim roomcat_testing roomcat_testing_rooms)
 endif()

@@ -19,10 +19,10 @@
 #include "core/categorize/trainer.h"
 #include "core/sensor/sensor_proto.h"
 #include "core/sim/dataset.h"
-#include "core/sim/dataset_builder.h"
 #include "server/config.h"
 #include "server/server.h"
 #include "storage/dictionary_store.h"
+#include "tests/testing/procedural_rooms.h"
 #include "tests/testing/temp_dir.h"
 
 namespace roomcat::server {
@@ -47,33 +47,18 @@ struct World {
   double train_s = 0;
 
   World() {
-    sim::DatasetBuildOptions build;
-    build.preset = "procedural";
-    build.seed = 3;
-    build.out = dir / "dataset";
-    build.images = "generated";
-    build.rooms_per_category = 2;
-    build.min_images = kImagesPerRoom;
-    build.max_images = kImagesPerRoom;
-    build.simulation.tour.scans_per_tour = kTourScans;
-    if (auto m = sim::BuildDataset(build); !m.ok()) Die(m.status());
-    auto dataset = sim::LoadDataset(build.out);
-    if (!dataset.ok()) Die(dataset.status());
-    std::vector<sim::DatasetRoom> loaded;
-    for (const auto& d : dataset->room_dirs) {
-      auto room = sim::LoadRoom(d);
-      if (!room.ok()) Die(room.status());
-      loaded.push_back(std::move(*room));
-    }
+    auto built = testing::BuildProceduralRooms(dir / "dataset", {.seed = 3,
+                                                                 .min_images = kImagesPerRoom,
+                                                                 .max_images = kImagesPerRoom,
+                                                                 .scans_per_tour = kTourScans});
+    if (!built.ok()) Die(built.status());
+    const std::vector<sim::DatasetRoom> loaded = std::move(*built);
     auto options = ParseServerOptions("listen_address: \"127.0.0.1:0\"\n");
     if (!options.ok()) Die(options.status());
     options->set_database_path((dir / "roomcat.db").string());
     categorize::TrainerOptions trainer;
     trainer.runtime = RuntimeOptionsFrom(*options);
-    std::vector<categorize::TrainingRoom> training;
-    for (const auto& r : loaded) {
-      training.push_back({&r.session, *CategorySet::Default().Find(r.metadata.category())});
-    }
+    const std::vector<categorize::TrainingRoom> training = testing::TrainingRoomsOf(loaded);
     ThreadPool pool(ThreadPoolOptions{});
     const auto t0 = std::chrono::steady_clock::now();
     auto model = categorize::TrainModel(training, CategorySet::Default(), trainer, &pool);

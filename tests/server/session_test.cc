@@ -12,12 +12,12 @@
 #include "core/categorize/trainer.h"
 #include "core/sensor/sensor_proto.h"
 #include "core/sim/dataset.h"
-#include "core/sim/dataset_builder.h"
 #include "server/config.h"
 #include "server/server.h"
 #include "storage/dictionary_store.h"
 #include "storage/schema.h"
 #include "storage/training_store.h"
+#include "tests/testing/procedural_rooms.h"
 #include "tests/testing/temp_dir.h"
 
 namespace roomcat::server {
@@ -39,33 +39,15 @@ class SessionTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir;
-    sim::DatasetBuildOptions build;
-    build.preset = "procedural";
-    build.seed = 7;
-    build.out = *dir_ / "dataset";
-    build.images = "generated";
-    build.rooms_per_category = 2;
-    build.min_images = 1;
-    build.max_images = 2;
-    build.simulation.tour.scans_per_tour = kTourScans;
-    auto manifest = sim::BuildDataset(build);
-    ASSERT_TRUE(manifest.ok()) << manifest.status().ToString();
-    auto dataset = sim::LoadDataset(build.out);
-    ASSERT_TRUE(dataset.ok());
-    rooms_ = new std::vector<sim::DatasetRoom>;
-    for (const auto& d : dataset->room_dirs) {
-      auto room = sim::LoadRoom(d);
-      ASSERT_TRUE(room.ok()) << room.status().ToString();
-      rooms_->push_back(std::move(*room));
-    }
-    std::vector<categorize::TrainingRoom> training;
-    for (const auto& r : *rooms_) {
-      training.push_back({&r.session, *CategorySet::Default().Find(r.metadata.category())});
-    }
+    auto rooms = roomcat::testing::BuildProceduralRooms(
+        *dir_ / "dataset", {.seed = 7, .scans_per_tour = kTourScans});
+    ASSERT_TRUE(rooms.ok()) << rooms.status().ToString();
+    rooms_ = new std::vector<sim::DatasetRoom>(std::move(*rooms));
     categorize::TrainerOptions options;
     options.runtime = RuntimeOptionsFrom(Options("unused"));
     ThreadPool pool({.num_threads = 2});
-    auto model = categorize::TrainModel(training, CategorySet::Default(), options, &pool);
+    auto model = categorize::TrainModel(roomcat::testing::TrainingRoomsOf(*rooms_),
+                                        CategorySet::Default(), options, &pool);
     ASSERT_TRUE(model.ok()) << model.status().ToString();
     ASSERT_TRUE(model->has_laser());
     model_ = new categorize::RoomModel(std::move(*model));

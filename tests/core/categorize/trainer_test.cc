@@ -11,7 +11,7 @@
 #include "core/laser/vocabulary_proto.h"
 #include "core/lmvg/lmvg_proto.h"
 #include "core/sim/dataset.h"
-#include "core/sim/dataset_builder.h"
+#include "tests/testing/procedural_rooms.h"
 #include "tests/testing/temp_dir.h"
 
 namespace roomcat::categorize {
@@ -23,26 +23,10 @@ class TrainerTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new roomcat::testing::TempDir;
-    sim::DatasetBuildOptions build;
-    build.preset = "procedural";
-    build.seed = 11;
-    build.out = dir_->path() / "dataset";
-    build.images = "generated";
-    build.rooms_per_category = 2;
-    build.min_images = 1;
-    build.max_images = 2;
-    build.threads = 2;
-    build.simulation.tour.scans_per_tour = kTourScans;
-    auto manifest = sim::BuildDataset(build);
-    ASSERT_TRUE(manifest.ok()) << manifest.status().ToString();
-    auto dataset = sim::LoadDataset(build.out);
-    ASSERT_TRUE(dataset.ok()) << dataset.status().ToString();
-    rooms_ = new std::vector<sim::DatasetRoom>;
-    for (const auto& d : dataset->room_dirs) {
-      auto room = sim::LoadRoom(d);
-      ASSERT_TRUE(room.ok()) << room.status().ToString();
-      rooms_->push_back(std::move(*room));
-    }
+    auto rooms = roomcat::testing::BuildProceduralRooms(
+        dir_->path() / "dataset", {.seed = 11, .scans_per_tour = kTourScans, .threads = 2});
+    ASSERT_TRUE(rooms.ok()) << rooms.status().ToString();
+    rooms_ = new std::vector<sim::DatasetRoom>(std::move(*rooms));
   }
   static void TearDownTestSuite() {
     delete rooms_;

@@ -1,0 +1,39 @@
+#ifndef ROOMCAT_TESTS_TESTING_PROCEDURAL_ROOMS_H_
+#define ROOMCAT_TESTS_TESTING_PROCEDURAL_ROOMS_H_
+
+// A small procedural dataset (generated flats and images, no ../shared)
+// built and loaded in one call: the training fixture of the trainer, session
+// and service tests and benchmarks.
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include "core/categorize/trainer.h"
+#include "core/common/status.h"
+#include "core/sim/dataset.h"
+
+namespace roomcat::testing {
+
+struct ProceduralRooms {
+  uint64_t seed = 7;
+  int rooms_per_category = 2;
+  int min_images = 1;  // generated images per room, in [min, max]
+  int max_images = 2;
+  int scans_per_tour = 80;
+  int threads = 0;  // 0 = hardware concurrency
+};
+
+// Builds the dataset in `dir` (absent or empty) and loads every room, in the
+// dataset's order (sorted by category).
+Result<std::vector<sim::DatasetRoom>> BuildProceduralRooms(const std::filesystem::path& dir,
+                                                           const ProceduralRooms& spec);
+
+// Rooms as training input, each labelled by its category in
+// CategorySet::Default() (-1 for a label outside it, which training refuses).
+// Points into `rooms`, which must outlive the result.
+std::vector<categorize::TrainingRoom> TrainingRoomsOf(const std::vector<sim::DatasetRoom>& rooms);
+
+}  // namespace roomcat::testing
+
+#endif  // ROOMCAT_TESTS_TESTING_PROCEDURAL_ROOMS_H_
