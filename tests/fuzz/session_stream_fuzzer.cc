@@ -15,6 +15,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <thread>
 #include <vector>
 
 #include <google/protobuf/io/coded_stream.h>
@@ -197,13 +198,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
   auto stream = fixture->stub->Session(&ctx);
+  // Updates are read while requests are written, as a robot's client does: a
+  // server that answers mid-stream (an error after the first bad message)
+  // must not depend on the client reading only after WritesDone.
+  std::thread reader([&stream] {
+    v1::SessionUpdate update;
+    while (stream->Read(&update)) {
+    }
+  });
   for (const auto& r : requests) {
     if (!stream->Write(r)) break;
   }
   stream->WritesDone();
-  v1::SessionUpdate update;
-  while (stream->Read(&update)) {
-  }
+  reader.join();
   const grpc::Status status = stream->Finish();
   // A deadline here means the server stopped answering: a hang, not bad input.
   if (status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) std::abort();
