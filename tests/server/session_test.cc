@@ -180,13 +180,21 @@ grpc::Status RawSession(RoomcatServer& server, const std::vector<v1::SessionRequ
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
   auto stream = stub->Session(&ctx);
+  // Read while writing, as a client does: over the in-process transport a
+  // write completes only when the server reads it, and a server that has
+  // failed the stream reads no more, so write-then-read could stall until
+  // the deadline whenever the failure comes before the last write (seen
+  // under TSan's timing: "corrupt image" got DEADLINE_EXCEEDED).
+  std::thread reader([&stream] {
+    v1::SessionUpdate u;
+    while (stream->Read(&u)) {
+    }
+  });
   for (const auto& m : messages) {
     if (!stream->Write(m)) break;
   }
   stream->WritesDone();
-  v1::SessionUpdate u;
-  while (stream->Read(&u)) {
-  }
+  reader.join();
   return stream->Finish();
 }
 
