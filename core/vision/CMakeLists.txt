@@ -4,6 +4,7 @@
 roomcat_core_library(roomcat_core_vision
   SOURCES
     builtin_descriptor.cc
+    color_convert.cc
     dnn_feature_extractor.cc
     feature_extractor.cc
     image_intake.cc

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/common/options.h"
+#include "core/vision/color_convert.h"
 #include "core/vision/feature_extractor.h"
 
 namespace roomcat::vision {
@@ -95,9 +96,9 @@ class BuiltinDescriptor final : public FeatureExtractor {
 
     // Colour: OpenCV 8-bit HSV has H in [0, 180), S and V in [0, 256).
     cv::Mat hsv, lab, gray;
-    cv::cvtColor(patch, hsv, cv::COLOR_BGR2HSV);
-    cv::cvtColor(patch, lab, cv::COLOR_BGR2Lab);
-    cv::cvtColor(patch, gray, cv::COLOR_BGR2GRAY);
+    ConvertColor(patch, hsv, cv::COLOR_BGR2HSV);
+    ConvertColor(patch, lab, cv::COLOR_BGR2Lab);
+    ConvertColor(patch, gray, cv::COLOR_BGR2GRAY);
     for (int y = 0; y < hsv.rows; ++y) {
       for (int x = 0; x < hsv.cols; ++x) {
         const cv::Vec3b p = hsv.at<cv::Vec3b>(y, x);

@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "core/common/options.h"
+#include "core/vision/color_convert.h"
 
 namespace roomcat::vision {
 namespace seg = cv::ximgproc::segmentation;
@@ -17,16 +18,16 @@ cv::Mat ToColorSpace(const cv::Mat& bgr, SegmentationColorSpace space) {
   cv::Mat out;
   switch (space) {
     case SegmentationColorSpace::kHsv:
-      cv::cvtColor(bgr, out, cv::COLOR_BGR2HSV);
+      ConvertColor(bgr, out, cv::COLOR_BGR2HSV);
       break;
     case SegmentationColorSpace::kLab:
-      cv::cvtColor(bgr, out, cv::COLOR_BGR2Lab);
+      ConvertColor(bgr, out, cv::COLOR_BGR2Lab);
       break;
     case SegmentationColorSpace::kGray:
-      cv::cvtColor(bgr, out, cv::COLOR_BGR2GRAY);
+      ConvertColor(bgr, out, cv::COLOR_BGR2GRAY);
       break;
     case SegmentationColorSpace::kRgb:
-      cv::cvtColor(bgr, out, cv::COLOR_BGR2RGB);
+      ConvertColor(bgr, out, cv::COLOR_BGR2RGB);
       break;
   }
   return out;
