@@ -57,11 +57,8 @@ class SessionTest : public ::testing::Test {
   // by category), trained on first use: only one test needs it.
   static const std::string& HalfDictionary() {
     if (half_dictionary_ == nullptr) {
-      std::vector<categorize::TrainingRoom> half;
-      for (std::size_t i = 0; i < rooms_->size(); i += 2) {
-        const auto& r = (*rooms_)[i];
-        half.push_back({&r.session, *CategorySet::Default().Find(r.metadata.category())});
-      }
+      const auto half =
+          roomcat::testing::TrainingRoomsOf(*rooms_, [](std::size_t i) { return i % 2 == 0; });
       categorize::TrainerOptions options;
       options.runtime = RuntimeOptionsFrom(Options("unused"));
       ThreadPool pool({.num_threads = 2});

@@ -28,8 +28,15 @@ Result<std::vector<sim::DatasetRoom>> BuildProceduralRooms(const std::filesystem
 }
 
 std::vector<categorize::TrainingRoom> TrainingRoomsOf(const std::vector<sim::DatasetRoom>& rooms) {
+  return TrainingRoomsOf(rooms, [](std::size_t) { return true; });
+}
+
+std::vector<categorize::TrainingRoom> TrainingRoomsOf(const std::vector<sim::DatasetRoom>& rooms,
+                                                      const std::function<bool(std::size_t)>& pick) {
   std::vector<categorize::TrainingRoom> out;
-  for (const auto& r : rooms) {
+  for (std::size_t i = 0; i < rooms.size(); ++i) {
+    if (!pick(i)) continue;
+    const auto& r = rooms[i];
     const auto c = CategorySet::Default().Find(r.metadata.category());
     out.push_back({&r.session, c.ok() ? *c : CategoryId{-1}});  // -1: TrainModel refuses it
   }

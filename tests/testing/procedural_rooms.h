@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <vector>
 
 #include "core/categorize/trainer.h"
@@ -33,6 +34,10 @@ Result<std::vector<sim::DatasetRoom>> BuildProceduralRooms(const std::filesystem
 // CategorySet::Default() (-1 for a label outside it, which training refuses).
 // Points into `rooms`, which must outlive the result.
 std::vector<categorize::TrainingRoom> TrainingRoomsOf(const std::vector<sim::DatasetRoom>& rooms);
+
+// The same for the rooms whose index i in `rooms` satisfies pick(i), in order.
+std::vector<categorize::TrainingRoom> TrainingRoomsOf(const std::vector<sim::DatasetRoom>& rooms,
+                                                      const std::function<bool(std::size_t)>& pick);
 
 }  // namespace roomcat::testing
 
