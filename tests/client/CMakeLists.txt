@@ -17,3 +17,6 @@ endif()
 roomcat_add_test(roomcat_client_test
   SOURCES roomcat_client_test.cc
   DEPS roomcat_client)
+roomcat_add_test(roomcat_parse_number_test
+  SOURCES parse_number_test.cc
+  DEPS roomcat_core_common)
