@@ -22,6 +22,7 @@
 #include "core/eval/plots.h"
 #include "core/eval/psi_cache.h"
 #include "core/eval/report.h"
+#include "core/eval/separability.h"
 #include "core/lmvg/lmvg_hash.h"
 #include "core/matching/graph_matcher.h"
 #include "core/sim/dataset.h"
@@ -47,6 +48,7 @@ constexpr char kUsage[] =
     "N]\n"
     "                    [--inner-folds N] [--no-vision] [--a-priori-variant "
     "V]\n"
+    "                    [--variants V1,V2,...] [--laser-vote mean|best]\n"
     "  Experiments (paper §7, SPEC §11):\n"
     "    tour-length  laser MCABE for each short-tour length (Table 2)\n"
     "    dictionary   greedy / AP / MCABE laser dictionaries (Table 3) and "
@@ -62,9 +64,16 @@ constexpr char kUsage[] =
     "(8);\n"
     "                 the a-priori variant (--a-priori-variant, default\n"
     "                 product) and the variant chosen per fold by inner CV\n"
-    "                 (tours of the first --tour-lengths value, else 225)\n"
+    "                 (tours of the first --tour-lengths value, else 225);\n"
+    "                 --variants LIST compares others, e.g. product,product+best\n"
+    "    separability  the laser features without dictionary or vote: mean ψ\n"
+    "                 between categories and cross-validated 1-nearest\n"
+    "                 neighbour on ψ and on LMVG size alone; MCABE with the\n"
+    "                 eq. (8) mean vote and the best-exemplar vote (diagnostic)\n"
     "  Pairwise ψ, LMVGs and vision parts are cached in --cache-dir (default\n"
     "  REPORT_DIR/cache) and reused by every fold and every later run.\n"
+    "  --laser-vote best: μ_i of eq. (8) is the best ψ to category i's\n"
+    "  exemplars, not the mean (dictionary, tour-length, fusion).\n"
     "  --inner-folds N: inner folds per outer fold for the honest w and the\n"
     "  normalization choice (0 = all).\n";
 
@@ -83,8 +92,12 @@ struct Args {
   int max_images = 5;
   int inner_folds = 20;
   bool vision = true;
-  // The normalization experiment's variant fixed before any run (issue 8).
+  // The normalization experiment's variant fixed before any run (issue 8),
+  // and the variants it compares (empty: product, min, product+cal, min+cal).
   std::string a_priori_variant = "product";
+  std::vector<eval::LaserVariant> variants;
+  // μ_i of eq. (8) in the dictionary, tour-length and fusion experiments.
+  categorize::LaserVote laser_vote = categorize::LaserVote::kMean;
 };
 
 std::vector<std::string> Split(const std::string& s) {
@@ -95,6 +108,22 @@ std::vector<std::string> Split(const std::string& s) {
     if (!item.empty()) out.push_back(item);
   }
   return out;
+}
+
+// A comma-separated list, each item read by `parse` (a Result-returning
+// parser); false after printing the first item's error.
+template <typename T, typename Parse>
+bool ParseList(const std::string& list, Parse parse, std::vector<T>* out) {
+  out->clear();
+  for (const auto& item : Split(list)) {
+    auto p = parse(item);
+    if (!p.ok()) {
+      std::cerr << "roomcat eval: " << p.status().message() << "\n";
+      return false;
+    }
+    out->push_back(*p);
+  }
+  return true;
 }
 
 std::string F2(double v) {
@@ -237,8 +266,25 @@ Result<LaserSet> BuildLaserSet(const Args& args, const Rooms& rooms,
   return set;
 }
 
-eval::LaserData LaserDataOf(const Rooms& rooms, LaserSet& set, int k) {
+// The tour length of a single-length experiment: the first --tour-lengths
+// value, else the pipeline's.
+int SingleTourLength(const Args& args,
+                     const categorize::TrainerOptions& trainer) {
+  return args.tour_lengths_given
+             ? args.tour_lengths.front()
+             : trainer.runtime.pipeline.local_map.scans_per_map;
+}
+
+std::vector<int> NodeCounts(const LaserSet& set) {
+  std::vector<int> nodes;
+  for (const auto& g : set.graphs) nodes.push_back(g.size());
+  return nodes;
+}
+
+eval::LaserData LaserDataOf(const Args& args, const Rooms& rooms, LaserSet& set,
+                            int k) {
   eval::LaserData d;
+  d.vote = args.laser_vote;
   d.num_categories = k;
   d.room_label = rooms.labels;
   d.graph_room = set.graph_room;
@@ -374,6 +420,12 @@ std::string Header(const Args& args, const Rooms& rooms,
        "(label-free, "
        "every 5th scan), so that all folds share one set of LMVGs and one ψ "
        "matrix.\n\n";
+  if (args.laser_vote != categorize::LaserVote::kMean &&
+      args.experiment != "normalization" && args.experiment != "separability") {
+    s << "Laser vote: **" << categorize::LaserVoteName(args.laser_vote)
+      << "** (μ_i = the best ψ to category i's exemplars, not eq. (8)'s "
+         "mean).\n\n";
+  }
   return s.str();
 }
 
@@ -391,7 +443,7 @@ int RunDictionary(const Args& args, const Rooms& rooms,
                            trainer.runtime.pipeline.local_map.scans_per_map,
                            trainer, pool);
   if (!set.ok()) return Fail(set.status());
-  const eval::LaserData data = LaserDataOf(rooms, *set, categories.size());
+  const eval::LaserData data = LaserDataOf(args, rooms, *set, categories.size());
   std::ostringstream md;
   md << Header(args, rooms,
                "Dictionary selection: greedy / AP / MCABE (paper Tables 3, 5)")
@@ -475,7 +527,7 @@ int RunTourLength(const Args& args, const Rooms& rooms,
   for (int n : args.tour_lengths) {
     auto set = BuildLaserSet(args, rooms, n, trainer, pool);
     if (!set.ok()) return Fail(set.status());
-    const eval::LaserData data = LaserDataOf(rooms, *set, categories.size());
+    const eval::LaserData data = LaserDataOf(args, rooms, *set, categories.size());
     ProgressBar bar("MCABE folds, tours of " + std::to_string(n));
     auto run = eval::LaserCrossValidate(
         data, rooms.folds, DictionaryMethod::kMcabe, trainer, pool,
@@ -508,7 +560,7 @@ int RunFusion(const Args& args, const Rooms& rooms,
                            trainer.runtime.pipeline.local_map.scans_per_map,
                            trainer, pool);
   if (!set.ok()) return Fail(set.status());
-  const eval::LaserData ldata = LaserDataOf(rooms, *set, k);
+  const eval::LaserData ldata = LaserDataOf(args, rooms, *set, k);
   std::string extractor;
   auto vdata = BuildVisionData(args, rooms, k, &extractor, pool);
   if (!vdata.ok()) return Fail(vdata.status());
@@ -718,34 +770,35 @@ int RunNormalization(const Args& args, const Rooms& rooms,
                      ThreadPool* pool) {
   const auto start = Clock::now();
   const int k = categories.size();
-  // Variants: every normalisation, without then with the calibration; the
-  // paper's (product, uncalibrated) first so that inner-CV ties keep it.
-  std::vector<eval::LaserVariant> variants;
-  for (bool cal : {false, true}) {
-    for (auto norm : {matching::PsiNormalization::kProduct,
-                      matching::PsiNormalization::kMinSquared}) {
-      variants.push_back({norm, cal});
+  // Variants (default: every normalisation, without then with the
+  // calibration); inner-CV ties go to the first listed, so the paper's
+  // (product, uncalibrated, mean vote) comes first by default.
+  std::vector<eval::LaserVariant> variants = args.variants;
+  if (variants.empty()) {
+    for (bool cal : {false, true}) {
+      for (auto norm : {matching::PsiNormalization::kProduct,
+                        matching::PsiNormalization::kMinSquared}) {
+        variants.push_back({norm, cal});
+      }
     }
   }
   int a_priori = -1;
+  std::string names_list;
   for (size_t v = 0; v < variants.size(); ++v) {
     if (variants[v].Name() == args.a_priori_variant)
       a_priori = static_cast<int>(v);
+    names_list += (v ? ", " : "") + variants[v].Name();
   }
   if (a_priori < 0) {
-    return Fail(InvalidArgumentError(
-        "--a-priori-variant must be one of product, min, product+cal, "
-        "min+cal; got '" +
-        args.a_priori_variant + "'"));
+    return Fail(InvalidArgumentError("--a-priori-variant must be one of " +
+                                     names_list + "; got '" +
+                                     args.a_priori_variant + "'"));
   }
-  const int tour = args.tour_lengths_given
-                       ? args.tour_lengths.front()
-                       : trainer.runtime.pipeline.local_map.scans_per_map;
+  const int tour = SingleTourLength(args, trainer);
   auto set = BuildLaserSet(args, rooms, tour, trainer, pool);
   if (!set.ok()) return Fail(set.status());
   const int n = static_cast<int>(set->graphs.size());
-  std::vector<int> nodes(n);
-  for (int g = 0; g < n; ++g) nodes[g] = set->graphs[g].size();
+  const std::vector<int> nodes = NodeCounts(*set);
   std::vector<std::unique_ptr<learning::DenseAffinityProvider>> providers;
   std::vector<eval::LaserData> data;
   double max_product_diff = 0;
@@ -767,9 +820,10 @@ int RunNormalization(const Args& args, const Rooms& rooms,
     }
     auto p = learning::DenseAffinityProvider::Create(n, std::move(*m));
     if (!p.ok()) return Fail(p.status());
-    eval::LaserData d = LaserDataOf(rooms, *set, k);
+    eval::LaserData d = LaserDataOf(args, rooms, *set, k);
     d.psi = p->get();
     d.calibrate_per_category = v.calibrate;
+    d.vote = v.vote;
     providers.push_back(std::move(*p));
     data.push_back(d);
   }
@@ -787,7 +841,8 @@ int RunNormalization(const Args& args, const Rooms& rooms,
      << "Variants: product = s/(|G1||G2|) (paper eq. 5), min = "
         "s/min(|G1|,|G2|)²; +cal = μ_i of eq. (8) divided by the mean "
         "within-category "
-        "training ψ of category i.\n\n";
+        "training ψ of category i; +best = μ_i is the best ψ to category i's "
+        "exemplars instead of the mean (eq. 8).\n\n";
   std::vector<eval::MeasuresRow> sweep_rows;
   std::vector<std::vector<Distribution>> runs;
   std::vector<std::string> names;
@@ -870,6 +925,152 @@ int RunNormalization(const Args& args, const Rooms& rooms,
   return 0;
 }
 
+
+// The laser features without dictionary or vote (issue 8): is a category
+// already inseparable under ψ, or is it lost by the dictionary and eq. (8)?
+int RunSeparability(const Args& args, const Rooms& rooms,
+                    const CategorySet& categories,
+                    const categorize::TrainerOptions& trainer,
+                    ThreadPool* pool) {
+  const auto start = Clock::now();
+  const int k = categories.size();
+  const int tour = SingleTourLength(args, trainer);
+  auto set = BuildLaserSet(args, rooms, tour, trainer, pool);
+  if (!set.ok()) return Fail(set.status());
+  const int n = static_cast<int>(set->graphs.size());
+  const std::vector<int> nodes = NodeCounts(*set);
+  auto psi = eval::NormalizedPsi(set->score, nodes,
+                                 trainer.runtime.matching.psi_normalization);
+  if (!psi.ok()) return Fail(psi.status());
+  eval::GraphSimilarity by_psi;
+  by_psi.num_categories = k;
+  by_psi.room_label = rooms.labels;
+  by_psi.graph_room = set->graph_room;
+  by_psi.similarity = std::move(*psi);
+  eval::GraphSimilarity by_size = by_psi;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j)
+      by_size.similarity[size_t(i) * n + j] = -std::abs(nodes[i] - nodes[j]);
+  }
+
+  std::ostringstream md;
+  md << Header(args, rooms, "Separability of the laser features (diagnostic)")
+     << n << " LMVGs (tours of " << tour << " scans), " << set->psi_report.pairs
+     << " ψ pairs (" << set->psi_report.computed << " computed now), LMVGs + ψ "
+     << F2(set->seconds)
+     << " s. No dictionary and no eq. (8) vote: the figures below say how "
+        "far apart the categories are under ψ itself.\n\n";
+  // LMVG sizes per category.
+  md << "## LMVG nodes per category\n\n| category | LMVGs | median nodes | "
+        "min | max |\n|---|---|---|---|---|\n";
+  for (int c = 0; c < k; ++c) {
+    std::vector<int> v;
+    for (int g = 0; g < n; ++g)
+      if (rooms.labels[set->graph_room[g]] == c) v.push_back(nodes[g]);
+    std::sort(v.begin(), v.end());
+    md << "| " << categories.abbrev(c) << " | " << v.size() << " | ";
+    if (v.empty()) {
+      md << "– | – | – |\n";
+      continue;
+    }
+    const double median = v.size() % 2 ? v[v.size() / 2]
+                                       : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+    md << median << " | " << v.front() << " | " << v.back() << " |\n";
+  }
+  auto mean = eval::MeanCategorySimilarity(by_psi, rooms.groups);
+  if (!mean.ok()) return Fail(mean.status());
+  md << "\n## Mean ψ between categories\n\nRow = category of one LMVG, "
+        "column = category of the other; pairs of LMVGs from the same "
+     << eval::FoldSchemeName(args.folds)
+     << " excluded; the row's largest value in bold. A category whose row "
+        "maximum is not on the diagonal is, on average, more like another "
+        "category than like itself.\n\n| | ";
+  for (int c = 0; c < k; ++c) md << categories.abbrev(c) << " | ";
+  md << "\n|---|";
+  for (int c = 0; c < k; ++c) md << "---|";
+  md << "\n";
+  for (int c = 0; c < k; ++c) {
+    int best = -1;
+    for (int d = 0; d < k; ++d) {
+      const double v = (*mean)[size_t(c) * k + d];
+      if (!std::isnan(v) && (best < 0 || v > (*mean)[size_t(c) * k + best]))
+        best = d;
+    }
+    md << "| **" << categories.abbrev(c) << "** | ";
+    for (int d = 0; d < k; ++d) {
+      const double v = (*mean)[size_t(c) * k + d];
+      std::ostringstream cell;
+      cell.precision(4);
+      if (std::isnan(v)) {
+        cell << "–";
+      } else {
+        cell << std::fixed << v;
+      }
+      md << (d == best ? "**" + cell.str() + "**" : cell.str()) << " | ";
+    }
+    md << "\n";
+  }
+  md << "\n## Cross-validated 1-nearest neighbour\n\nEach held-out LMVG takes "
+        "the label of its most similar LMVG in the fold's training rooms; the "
+        "room votes over its LMVGs.\n\n";
+  std::vector<eval::MeasuresRow> rows;
+  std::vector<std::vector<Distribution>> runs;
+  const std::vector<std::pair<std::string, const eval::GraphSimilarity*>> rules =
+      {{"nn_psi", &by_psi}, {"nn_size", &by_size}};
+  for (const auto& [name, data] : rules) {
+    const auto t = Clock::now();
+    auto run = eval::NearestNeighbourCrossValidate(*data, rooms.folds);
+    if (!run.ok()) return Fail(run.status());
+    const std::string title = name == "nn_psi"
+                                  ? "1-NN on ψ"
+                                  : "1-NN on LMVG node count alone";
+    auto ms = Report(*run, rooms.labels, categories, args.out / (name + ".svg"),
+                     title, &md);
+    if (!ms.ok()) return Fail(ms.status());
+    rows.push_back({title, *ms, Elapsed(t)});
+    runs.push_back(std::move(*run));
+  }
+  md << "## MCABE dictionary: eq. (8) mean vote and best-exemplar vote\n\n"
+        "The same MCABE dictionary per fold; μ_i is the mean ψ to category "
+        "i's exemplars (the paper's eq. 8) or the largest one (as the vision "
+        "vote).\n\n";
+  for (categorize::LaserVote vote :
+       {categorize::LaserVote::kMean, categorize::LaserVote::kBest}) {
+    const auto t = Clock::now();
+    eval::LaserData data = LaserDataOf(args, rooms, *set, k);
+    data.vote = vote;
+    const std::string name = std::string("mcabe_") + categorize::LaserVoteName(vote);
+    ProgressBar bar("MCABE folds, " + std::string(categorize::LaserVoteName(vote)) +
+                    " vote");
+    auto run = eval::LaserCrossValidate(
+        data, rooms.folds, DictionaryMethod::kMcabe, trainer, pool,
+        [&](int d, int tot) { bar.Update(static_cast<double>(d) / tot); });
+    if (!run.ok()) return Fail(run.status());
+    bar.Done();
+    const std::string title =
+        std::string("MCABE, ") + categorize::LaserVoteName(vote) + " vote" +
+        (vote == categorize::LaserVote::kMean ? " (paper)" : "");
+    auto ms = Report(run->rooms, rooms.labels, categories,
+                     args.out / (name + ".svg"), title, &md);
+    if (!ms.ok()) return Fail(ms.status());
+    rows.push_back({title, *ms,
+                    F2(static_cast<double>(run->exemplars_total) / run->folds) +
+                        " exemplars per fold; " + Elapsed(t)});
+    runs.push_back(std::move(run->rooms));
+  }
+  md << "## Summary\n\n"
+     << eval::MeasuresTable("rule", rows) << "\nTotal " << Elapsed(start)
+     << ".\n";
+  Status s = WritePredictions(args.out / "predictions.tsv", rooms, categories,
+                              {{"nn_psi", &runs[0]},
+                               {"nn_size", &runs[1]},
+                               {"mcabe_mean", &runs[2]},
+                               {"mcabe_best", &runs[3]}});
+  if (s.ok()) s = eval::WriteTextFile(args.out / "report.md", md.str());
+  if (!s.ok()) return Fail(s);
+  std::cout << md.str();
+  return 0;
+}
 }  // namespace
 
 int RunEvalCommand(const std::vector<std::string>& argv) {
@@ -917,6 +1118,20 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
       args.vision_model = v;
     } else if (a == "--a-priori-variant") {
       args.a_priori_variant = v;
+    } else if (a == "--laser-vote") {
+      auto p = categorize::ParseLaserVote(v);
+      if (!p.ok()) {
+        std::cerr << "roomcat eval: --laser-vote: " << p.status().message()
+                  << "\n";
+        return 2;
+      }
+      args.laser_vote = *p;
+    } else if (a == "--variants") {
+      if (!ParseList(v, eval::ParseLaserVariant, &args.variants)) return 2;
+      if (args.variants.empty()) {
+        std::cerr << "roomcat eval: --variants needs at least one variant\n";
+        return 2;
+      }
     } else if (a == "--tour-lengths") {
       args.tour_lengths.clear();
       args.tour_lengths_given = true;
@@ -928,15 +1143,8 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
         args.tour_lengths.push_back(static_cast<int>(n));
       }
     } else if (a == "--methods") {
-      args.methods.clear();
-      for (const auto& m : Split(v)) {
-        auto p = categorize::ParseDictionaryMethod(m);
-        if (!p.ok()) {
-          std::cerr << "roomcat eval: " << p.status().message() << "\n";
-          return 2;
-        }
-        args.methods.push_back(*p);
-      }
+      if (!ParseList(v, categorize::ParseDictionaryMethod, &args.methods))
+        return 2;
     } else {
       std::cerr << "roomcat eval: bad argument '" << a << " " << v << "'\n"
                 << kUsage;
@@ -949,11 +1157,12 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
   }
   if (args.cache.empty()) args.cache = args.out / "cache";
   const std::vector<std::string> known = {"tour-length", "dictionary", "fusion",
-                                          "baselines", "normalization"};
+                                          "baselines", "normalization",
+                                          "separability"};
   if (std::find(known.begin(), known.end(), args.experiment) == known.end()) {
     std::cerr << "roomcat eval: unknown experiment '" << args.experiment
               << "' (tour-length, dictionary, fusion, baselines, "
-                 "normalization)\n";
+                 "normalization, separability)\n";
     return 2;
   }
   const CategorySet& categories = CategorySet::Default();
@@ -977,6 +1186,8 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
     return RunFusion(args, *rooms, categories, trainer, &pool);
   if (args.experiment == "normalization")
     return RunNormalization(args, *rooms, categories, trainer, &pool);
+  if (args.experiment == "separability")
+    return RunSeparability(args, *rooms, categories, trainer, &pool);
   return RunBaselines(args, *rooms, categories, &pool);
 }
 

@@ -30,7 +30,17 @@ CategoryId Distribution::Map() const {
   return static_cast<CategoryId>(std::max_element(p.begin(), p.end()) - p.begin());
 }
 
-Result<Distribution> LaserPartDistribution(const std::vector<std::vector<double>>& psi) {
+const char* LaserVoteName(LaserVote v) { return v == LaserVote::kBest ? "best" : "mean"; }
+
+Result<LaserVote> ParseLaserVote(std::string_view name) {
+  if (name == "mean") return LaserVote::kMean;
+  if (name == "best") return LaserVote::kBest;
+  return InvalidArgumentError("laser vote must be \"mean\" (eq. 8) or \"best\", got '" +
+                              std::string(name) + "'");
+}
+
+Result<Distribution> LaserPartDistribution(const std::vector<std::vector<double>>& psi,
+                                           LaserVote vote) {
   const int k = static_cast<int>(psi.size());
   if (k == 0) return InvalidArgumentError("laser vote over zero categories");
   std::vector<double> mu(k, 0.0);
@@ -41,10 +51,10 @@ Result<Distribution> LaserPartDistribution(const std::vector<std::vector<double>
                                     std::to_string(i) + " exemplar is not a finite ψ ≥ 0");
       }
     }
-    if (!psi[i].empty()) {
-      mu[i] = std::accumulate(psi[i].begin(), psi[i].end(), 0.0) /
-              static_cast<double>(psi[i].size());
-    }
+    if (psi[i].empty()) continue;
+    mu[i] = vote == LaserVote::kBest ? *std::max_element(psi[i].begin(), psi[i].end())
+                                     : std::accumulate(psi[i].begin(), psi[i].end(), 0.0) /
+                                           static_cast<double>(psi[i].size());
   }
   const double total = std::accumulate(mu.begin(), mu.end(), 0.0);
   Distribution d;

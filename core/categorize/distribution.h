@@ -4,6 +4,7 @@
 // Category distributions, the laser vote of eq. (8), soft majority voting and
 // the linear opinion pool of eq. (9) (paper §6, SPEC §10).
 
+#include <string_view>
 #include <vector>
 
 #include "core/common/categories.h"
@@ -24,12 +25,22 @@ struct Distribution {
   CategoryId Map() const;
 };
 
-// Eq. (8): μ_i = mean ψ between a part and the exemplars of category i;
-// P_i = μ_i / Σ_j μ_j. `psi[i]` holds the affinities to category i's
-// exemplars (an empty category has μ_i = 0). All μ = 0 gives a uniform
-// distribution (the part is uninformative, not an error). ψ must be finite
-// and ≥ 0.
-Result<Distribution> LaserPartDistribution(const std::vector<std::vector<double>>& psi);
+// How a part's affinities to one category's exemplars become μ_i.
+enum class LaserVote {
+  kMean,  // paper eq. (8): the mean ψ over the category's exemplars
+  kBest,  // the best (largest) ψ, as the vision vote does (evaluation variant)
+};
+const char* LaserVoteName(LaserVote v);  // "mean" | "best"
+// "mean" | "best"; INVALID_ARGUMENT naming the value otherwise.
+Result<LaserVote> ParseLaserVote(std::string_view name);
+
+// Eq. (8): μ_i = mean ψ between a part and the exemplars of category i
+// (kBest: the largest of them); P_i = μ_i / Σ_j μ_j. `psi[i]` holds the
+// affinities to category i's exemplars (an empty category has μ_i = 0).
+// All μ = 0 gives a uniform distribution (the part is uninformative, not an
+// error). ψ must be finite and ≥ 0.
+Result<Distribution> LaserPartDistribution(const std::vector<std::vector<double>>& psi,
+                                           LaserVote vote = LaserVote::kMean);
 
 // The soft majority vote: each available part distribution votes with its
 // probabilities; the room's distribution is the normalized sum. No available

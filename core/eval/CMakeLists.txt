@@ -9,6 +9,7 @@ roomcat_core_library(roomcat_core_eval
     plots.cc
     psi_cache.cc
     report.cc
+    separability.cc
   DEPS
     roomcat_core_categorize
     roomcat_core_common

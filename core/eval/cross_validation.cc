@@ -93,7 +93,7 @@ Result<std::vector<Distribution>> LaserTrainPredict(
         for (double& v : psi[c]) v /= calibration[c];
       }
       RC_ASSIGN_OR_RETURN(Distribution d,
-                          categorize::LaserPartDistribution(psi));
+                          categorize::LaserPartDistribution(psi, data.vote));
       votes.push_back(std::move(d));
     }
     RC_ASSIGN_OR_RETURN(Distribution room, categorize::SoftVote(votes, k));

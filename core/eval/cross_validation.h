@@ -38,6 +38,8 @@ struct LaserData {
   // excluded; training rooms only), so a category whose members are all
   // alike does not win merely by being alike. Off = the paper's eq. (8).
   bool calibrate_per_category = false;
+  // μ_i of eq. (8): the paper's mean over the exemplars, or the best one.
+  categorize::LaserVote vote = categorize::LaserVote::kMean;
 };
 
 struct LaserModelStats {

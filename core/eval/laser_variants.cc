@@ -13,7 +13,31 @@ namespace roomcat::eval {
 
 std::string LaserVariant::Name() const {
   return std::string(matching::PsiNormalizationName(normalization)) +
-         (calibrate ? "+cal" : "");
+         (calibrate ? "+cal" : "") +
+         (vote == categorize::LaserVote::kBest ? "+best" : "");
+}
+
+Result<LaserVariant> ParseLaserVariant(std::string_view name) {
+  LaserVariant v;
+  std::string_view rest = name;
+  auto strip = [&rest](std::string_view suffix) {
+    if (rest.size() < suffix.size() ||
+        rest.substr(rest.size() - suffix.size()) != suffix)
+      return false;
+    rest.remove_suffix(suffix.size());
+    return true;
+  };
+  if (strip("+best")) v.vote = categorize::LaserVote::kBest;
+  if (strip("+cal")) v.calibrate = true;
+  auto norm = matching::ParsePsiNormalization(rest);
+  if (!norm.ok()) {
+    return InvalidArgumentError(
+        "laser variant '" + std::string(name) +
+        "' is not NORMALISATION[+cal][+best] with NORMALISATION product or "
+        "min");
+  }
+  v.normalization = *norm;
+  return v;
 }
 
 Result<std::vector<double>> NormalizedPsi(const std::vector<double>& score,

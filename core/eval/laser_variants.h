@@ -11,8 +11,10 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "core/categorize/distribution.h"
 #include "core/categorize/trainer.h"
 #include "core/common/status.h"
 #include "core/common/thread_pool.h"
@@ -26,8 +28,13 @@ struct LaserVariant {
   matching::PsiNormalization normalization =
       matching::PsiNormalization::kProduct;
   bool calibrate = false;
-  std::string Name() const;  // e.g. "product", "min+cal"
+  categorize::LaserVote vote = categorize::LaserVote::kMean;
+  std::string Name() const;  // e.g. "product", "min+cal", "product+best"
 };
+
+// The variant a Name() spells: a normalisation ("product" | "min"), then
+// optionally "+cal", then optionally "+best" (the mean vote otherwise).
+Result<LaserVariant> ParseLaserVariant(std::string_view name);
 
 // The ψ matrix (n×n, row-major) under `mode`, from the raw scores (n×n)
 // and each graph's node count: exactly the ψ the matcher returns with that

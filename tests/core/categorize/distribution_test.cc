@@ -22,6 +22,24 @@ TEST(LaserVoteTest, NormalizesMeanAffinityPerCategory) {
   EXPECT_EQ(d->Map(), 0);
 }
 
+TEST(LaserVoteTest, TheBestVoteTakesEachCategorysLargestAffinity) {
+  // Category 0's exemplars are unlike one another (0.1, 0.1, 0.9: mean 0.367),
+  // category 1's alike (0.5, 0.5: mean 0.5). The mean vote picks 1, the best
+  // vote μ = (0.9, 0.5) → P = (0.643, 0.357) picks 0.
+  const std::vector<std::vector<double>> psi = {{0.1, 0.1, 0.9}, {0.5, 0.5}, {}};
+  auto mean = LaserPartDistribution(psi, LaserVote::kMean);
+  auto best = LaserPartDistribution(psi, LaserVote::kBest);
+  ASSERT_TRUE(mean.ok() && best.ok());
+  EXPECT_EQ(mean->Map(), 1);
+  EXPECT_EQ(best->Map(), 0);
+  EXPECT_NEAR(best->p[0], 0.9 / 1.4, 1e-12);
+  EXPECT_NEAR(best->p[1], 0.5 / 1.4, 1e-12);
+  EXPECT_EQ(best->p[2], 0.0);
+  EXPECT_STREQ(LaserVoteName(LaserVote::kBest), "best");
+  EXPECT_STREQ(LaserVoteName(LaserVote::kMean), "mean");
+  EXPECT_FALSE(LaserPartDistribution({{0.2, -1.0}}, LaserVote::kBest).ok());
+}
+
 TEST(LaserVoteTest, AllZeroAffinitiesAreUniformNotNaN) {
   auto d = LaserPartDistribution({{0.0}, {0.0, 0.0}});
   ASSERT_TRUE(d.ok());

@@ -5,4 +5,5 @@ roomcat_add_test(roomcat_core_eval_test
     laser_variants_test.cc
     metrics_test.cc
     psi_cache_test.cc
+    separability_test.cc
   DEPS roomcat_core_eval roomcat_testing_lmvg)

@@ -138,6 +138,32 @@ TEST(LaserCvTest, IsDeterministicUnderSeedWithAndWithoutThreads) {
   }
 }
 
+TEST(LaserCvTest, TheBestVoteFollowsTheClosestExemplarTheMeanVoteTheCategoryAverage) {
+  // Room 0 (category 0) against a greedy dictionary of rooms 1..6: its own
+  // category's exemplars are unlike it except one (ψ 0.9, 0, 0: mean 0.3),
+  // category 1's are all moderately like it (0.4 each).
+  const int n = 7;
+  std::vector<double> m(n * n, 0.2);
+  for (int a = 0; a < n; ++a) m[a * n + a] = 1.0;
+  const double to_room0[n] = {1.0, 0.9, 0.0, 0.0, 0.4, 0.4, 0.4};
+  for (int b = 0; b < n; ++b) m[b] = m[b * n] = to_room0[b];
+  auto psi = std::move(learning::DenseAffinityProvider::Create(n, m)).value();
+  LaserData data;
+  data.num_categories = 2;
+  data.room_label = {0, 0, 0, 0, 1, 1, 1};
+  for (int g = 0; g < n; ++g) data.graph_room.push_back(g);
+  data.psi = psi.get();
+  const std::vector<int> train = {1, 2, 3, 4, 5, 6};
+  auto mean = LaserTrainPredict(data, train, {0}, DictionaryMethod::kGreedy, {});
+  data.vote = categorize::LaserVote::kBest;
+  auto best = LaserTrainPredict(data, train, {0}, DictionaryMethod::kGreedy, {});
+  ASSERT_TRUE(mean.ok() && best.ok());
+  EXPECT_NEAR((*mean)[0].p[0], 0.3 / 0.7, 1e-12);
+  EXPECT_EQ((*mean)[0].Map(), 1);
+  EXPECT_NEAR((*best)[0].p[0], 0.9 / 1.3, 1e-12);
+  EXPECT_EQ((*best)[0].Map(), 0);
+}
+
 // Vision parts: random features; each room's parts also have an exact copy
 // inside the room (distance 0) — the poison a leak would find.
 VisionData RandomVision(int rooms, int images_per_room, int parts_per_image,

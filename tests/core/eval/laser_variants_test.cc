@@ -214,3 +214,32 @@ TEST(LaserVariantsTest, InnerChoiceNeverLooksAtTheOuterTestRoom) {
 
 }  // namespace
 }  // namespace roomcat::eval
+
+namespace roomcat::eval {
+namespace {
+
+TEST(LaserVariantsTest, NamesParseBackToTheSameVariant) {
+  for (auto norm : {matching::PsiNormalization::kProduct, matching::PsiNormalization::kMinSquared}) {
+    for (bool cal : {false, true}) {
+      for (auto vote : {categorize::LaserVote::kMean, categorize::LaserVote::kBest}) {
+        const LaserVariant v{norm, cal, vote};
+        auto back = ParseLaserVariant(v.Name());
+        ASSERT_TRUE(back.ok()) << v.Name() << ": " << back.status().ToString();
+        EXPECT_EQ(back->Name(), v.Name());
+        EXPECT_EQ(back->normalization, norm);
+        EXPECT_EQ(back->calibrate, cal);
+        EXPECT_EQ(back->vote, vote);
+      }
+    }
+  }
+  EXPECT_EQ(ParseLaserVariant("product+cal+best")->Name(), "product+cal+best");
+  for (const char* bad : {"", "best", "product+best+cal", "product+", "max", "product+mean"}) {
+    auto r = ParseLaserVariant(bad);
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_NE(r.status().message().find("NORMALISATION[+cal][+best]"), std::string::npos)
+        << r.status().message();
+  }
+}
+
+}  // namespace
+}  // namespace roomcat::eval
