@@ -8,6 +8,7 @@
 #include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
 
+#include "core/categorize/distribution.h"
 #include "core/common/categories.h"
 #include "core/common/options.h"
 
@@ -61,6 +62,12 @@ Status CheckMin(std::string_view field, double value, double min) {
   return Status::Ok();
 }
 
+Status CheckLaserVote(const std::string& value) {
+  if (categorize::ParseLaserVote(value).ok()) return Status::Ok();
+  return InvalidArgumentError("laser.vote must be \"mean\" (eq. 8) or \"best\", got '" + value +
+                              "'");
+}
+
 }  // namespace
 
 void ApplyDefaults(v1::ServerOptions* o) {
@@ -97,6 +104,7 @@ void ApplyDefaults(v1::ServerOptions* o) {
   if (!l->has_chain_break_jump()) l->set_chain_break_jump(0.15);
   if (!l->has_tour_length()) l->set_tour_length(225);
   if (!l->has_node_keep_fraction()) l->set_node_keep_fraction(1.0 / 3.0);
+  if (!l->has_vote()) l->set_vote("mean");
 
   auto* v = o->mutable_vision();
   if (!v->has_resize_width()) v->set_resize_width(500);
@@ -179,6 +187,7 @@ Status ValidateServerOptions(const v1::ServerOptions& o) {
       CheckPositive("laser.chain_break_jump", l.chain_break_jump()),
       CheckMin("laser.tour_length", l.tour_length(), 2),
       CheckRange("laser.node_keep_fraction", l.node_keep_fraction(), 1e-6, 1),
+      CheckLaserVote(l.vote()),
       CheckMin("vision.resize_width", v.resize_width(), 16),
       CheckRange("vision.min_diagonal_fraction", v.min_diagonal_fraction(), 0, 1),
       CheckRange("vision.min_side_ratio", v.min_side_ratio(), 0, 1),
@@ -223,6 +232,8 @@ categorize::RuntimeOptions RuntimeOptionsFrom(const v1::ServerOptions& o) {
   r.batch.cache_capacity = o.matching().cache_capacity();
   r.pipeline.local_map.scans_per_map = o.laser().tour_length();
   r.pipeline.lmvg.node_keep_fraction = o.laser().node_keep_fraction();
+  // Validated by ValidateServerOptions; an unset value stays the mean.
+  if (auto vote = categorize::ParseLaserVote(o.laser().vote()); vote.ok()) r.laser_vote = *vote;
   r.vision.target_width = o.vision().resize_width();
   r.vision.filter.min_diagonal_fraction = o.vision().min_diagonal_fraction();
   r.vision.filter.min_side_ratio = o.vision().min_side_ratio();

@@ -150,7 +150,7 @@ Result<Distribution> ModelRuntime::LaserVote(const lmvg::Graph& graph) const {
   for (std::size_t i = 0; i < psi.size(); ++i) {
     by_category[model_->laser_categories[i]].push_back(psi[i]);
   }
-  return LaserPartDistribution(by_category);
+  return LaserPartDistribution(by_category, options_.laser_vote);
 }
 
 Result<Distribution> ModelRuntime::VisionVote(const sensor::Image& image) const {

@@ -52,6 +52,9 @@ struct RuntimeOptions {
   matching::BatchOptions batch;
   vision::VisionPipelineOptions vision;
   vision::FeatureExtractorOptions features;  // must give the model's extractor
+  // μ_i of eq. (8): the paper's mean ψ to category i's exemplars, or the best
+  // one (more balanced across categories in tests/eval/RESULTS.md).
+  LaserVote laser_vote = LaserVote::kMean;
   Status Validate() const;
 };
 

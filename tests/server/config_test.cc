@@ -66,6 +66,7 @@ TEST(ConfigTest, OutOfRangeValuesNameTheField) {
       {"matching { sigma_eta: -1 }", "matching.sigma_eta"},
       {"session_limits { max_scans: 0 }", "session_limits.max_scans"},
       {"laser { node_keep_fraction: 0 }", "laser.node_keep_fraction"},
+      {"laser { vote: \"max\" }", "laser.vote must be \"mean\" (eq. 8) or \"best\", got 'max'"},
       {"listen_address: \"nocolon\"", "listen_address"},
       {"tls { cert_path: \"a.pem\" }", "tls.key_path"},
   };
@@ -75,6 +76,16 @@ TEST(ConfigTest, OutOfRangeValuesNameTheField) {
     EXPECT_NE(o.status().message().find(c.field), std::string::npos)
         << c.text << " -> " << o.status().ToString();
   }
+}
+
+TEST(ConfigTest, TheLaserVoteIsTheMeanUnlessBestIsAskedFor) {
+  auto by_default = ParseServerOptions("");
+  ASSERT_TRUE(by_default.ok()) << by_default.status().ToString();
+  EXPECT_EQ(by_default->laser().vote(), "mean");
+  EXPECT_EQ(RuntimeOptionsFrom(*by_default).laser_vote, categorize::LaserVote::kMean);
+  auto best = ParseServerOptions("laser { vote: \"best\" }");
+  ASSERT_TRUE(best.ok()) << best.status().ToString();
+  EXPECT_EQ(RuntimeOptionsFrom(*best).laser_vote, categorize::LaserVote::kBest);
 }
 
 TEST(ConfigTest, MissingFileIsNotFound) {

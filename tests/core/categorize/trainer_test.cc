@@ -4,12 +4,16 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <functional>
 #include <set>
 
 #include <gtest/gtest.h>
 
+#include "core/categorize/model.h"
 #include "core/laser/vocabulary_proto.h"
 #include "core/lmvg/lmvg_proto.h"
+#include "core/matching/graph_matcher.h"
 #include "core/sim/dataset.h"
 #include "tests/testing/procedural_rooms.h"
 #include "tests/testing/temp_dir.h"
@@ -34,15 +38,8 @@ class TrainerTest : public ::testing::Test {
   }
 
   // Rooms whose index i satisfies pick(i).
-  template <typename Pick>
-  static std::vector<TrainingRoom> Rooms(Pick pick) {
-    std::vector<TrainingRoom> out;
-    for (std::size_t i = 0; i < rooms_->size(); ++i) {
-      if (!pick(i)) continue;
-      const auto& r = (*rooms_)[i];
-      out.push_back({&r.session, *CategorySet::Default().Find(r.metadata.category())});
-    }
-    return out;
+  static std::vector<TrainingRoom> Rooms(const std::function<bool(std::size_t)>& pick) {
+    return roomcat::testing::TrainingRoomsOf(*rooms_, pick);
   }
 
   static TrainerOptions Options() {
@@ -208,6 +205,56 @@ TEST_F(TrainerTest, ACancelledUpdateStopsWithCancelled) {
   auto r = UpdateModel(*first, Rooms([](std::size_t i) { return i % 2 == 1; }), Options(), &pool,
                        nullptr, nullptr, [&] { return ++polls > 2; });
   EXPECT_EQ(r.status().code(), StatusCode::kCancelled) << r.status().ToString();
+}
+
+}  // namespace
+}  // namespace roomcat::categorize
+
+namespace roomcat::categorize {
+namespace {
+
+// The categorizer's eq. (8) follows RuntimeOptions::laser_vote: for one
+// held-in LMVG, the runtime's distribution equals LaserPartDistribution over
+// that LMVG's ψ to every exemplar under the configured rule.
+TEST_F(TrainerTest, TheRuntimeVotesWithTheConfiguredLaserRule) {
+  ThreadPool pool({.num_threads = 2});
+  auto model = TrainModel(Rooms([](std::size_t) { return true; }), CategorySet::Default(),
+                          Options(), &pool);
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  auto shared = std::make_shared<const RoomModel>(std::move(*model));
+  RuntimeOptions mean_options = Options().runtime;
+  RuntimeOptions best_options = mean_options;
+  best_options.laser_vote = LaserVote::kBest;
+  ASSERT_EQ(mean_options.laser_vote, LaserVote::kMean) << "the paper's eq. (8) is the default";
+  auto mean_rt = ModelRuntime::Create(shared, mean_options, &pool);
+  auto best_rt = ModelRuntime::Create(shared, best_options, &pool);
+  ASSERT_TRUE(mean_rt.ok() && best_rt.ok());
+  auto lmvgs = (*mean_rt)->Lmvgs((*rooms_)[0].session);
+  ASSERT_TRUE(lmvgs.ok() && !lmvgs->empty());
+  const lmvg::Graph& g = lmvgs->front().graph;
+
+  auto matcher = matching::MakeFastMatcher(mean_options.matching);
+  ASSERT_TRUE(matcher.ok());
+  std::vector<std::vector<double>> psi(shared->categories.size());
+  for (std::size_t e = 0; e < shared->laser_exemplars.size(); ++e) {
+    auto m = (*matcher)->Match(g, shared->laser_exemplars[e]);
+    ASSERT_TRUE(m.ok());
+    psi[shared->laser_categories[e]].push_back(m->psi);
+  }
+  auto mean = LaserPartDistribution(psi, LaserVote::kMean);
+  auto best = LaserPartDistribution(psi, LaserVote::kBest);
+  ASSERT_TRUE(mean.ok() && best.ok());
+  double differ = 0;
+  for (int c = 0; c < mean->size(); ++c) differ = std::max(differ, std::abs(mean->p[c] - best->p[c]));
+  ASSERT_GT(differ, 1e-6) << "this LMVG cannot tell the two rules apart";
+  for (LaserVote vote : {LaserVote::kMean, LaserVote::kBest}) {
+    auto expected = LaserPartDistribution(psi, vote);
+    auto got = (vote == LaserVote::kMean ? *mean_rt : *best_rt)->LaserVote(g);
+    ASSERT_TRUE(expected.ok() && got.ok()) << LaserVoteName(vote);
+    ASSERT_EQ(got->size(), expected->size());
+    for (int c = 0; c < got->size(); ++c)
+      EXPECT_NEAR(got->p[c], expected->p[c], 1e-9) << LaserVoteName(vote) << " category " << c;
+  }
 }
 
 }  // namespace
