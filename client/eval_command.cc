@@ -49,6 +49,7 @@ constexpr char kUsage[] =
     "                    [--inner-folds N] [--no-vision] [--a-priori-variant "
     "V]\n"
     "                    [--variants V1,V2,...] [--laser-vote mean|best]\n"
+    "                    [--laser-temperature]\n"
     "  Experiments (paper §7, SPEC §11):\n"
     "    tour-length  laser MCABE for each short-tour length (Table 2)\n"
     "    dictionary   greedy / AP / MCABE laser dictionaries (Table 3) and "
@@ -74,6 +75,8 @@ constexpr char kUsage[] =
     "  REPORT_DIR/cache) and reused by every fold and every later run.\n"
     "  --laser-vote best: μ_i of eq. (8) is the best ψ to category i's\n"
     "  exemplars, not the mean (dictionary, tour-length, fusion).\n"
+    "  --laser-temperature: laser P = softmax(μ/τ), τ fitted per fold on the\n"
+    "  training LMVGs (as vision's), instead of μ_i / Σ μ_j.\n"
     "  --inner-folds N: inner folds per outer fold for the honest w and the\n"
     "  normalization choice (0 = all).\n";
 
@@ -98,6 +101,8 @@ struct Args {
   std::vector<eval::LaserVariant> variants;
   // μ_i of eq. (8) in the dictionary, tour-length and fusion experiments.
   categorize::LaserVote laser_vote = categorize::LaserVote::kMean;
+  // softmax(μ/τ) with τ fitted per fold instead of μ_i / Σ μ_j (same).
+  bool laser_temperature = false;
 };
 
 std::vector<std::string> Split(const std::string& s) {
@@ -285,6 +290,7 @@ eval::LaserData LaserDataOf(const Args& args, const Rooms& rooms, LaserSet& set,
                             int k) {
   eval::LaserData d;
   d.vote = args.laser_vote;
+  d.calibrate_temperature = args.laser_temperature;
   d.num_categories = k;
   d.room_label = rooms.labels;
   d.graph_room = set.graph_room;
@@ -420,11 +426,17 @@ std::string Header(const Args& args, const Rooms& rooms,
        "(label-free, "
        "every 5th scan), so that all folds share one set of LMVGs and one ψ "
        "matrix.\n\n";
-  if (args.laser_vote != categorize::LaserVote::kMean &&
-      args.experiment != "normalization" && args.experiment != "separability") {
+  const bool laser_options_apply =
+      args.experiment != "normalization" && args.experiment != "separability";
+  if (laser_options_apply && args.laser_vote != categorize::LaserVote::kMean) {
     s << "Laser vote: **" << categorize::LaserVoteName(args.laser_vote)
       << "** (μ_i = the best ψ to category i's exemplars, not eq. (8)'s "
          "mean).\n\n";
+  }
+  if (laser_options_apply && args.laser_temperature) {
+    s << "Laser distributions: **softmax(μ/τ)**, τ fitted per fold on the "
+         "training LMVGs (each without its own room's exemplars), not eq. "
+         "(8)'s μ_i / Σ μ_j.\n\n";
   }
   return s.str();
 }
@@ -1083,6 +1095,10 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
     }
     if (a == "--no-vision") {
       args.vision = false;
+      continue;
+    }
+    if (a == "--laser-temperature") {
+      args.laser_temperature = true;
       continue;
     }
     if (i + 1 >= argv.size()) {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <numeric>
 
 #include "core/learning/category_members.h"
 
@@ -75,10 +76,52 @@ Result<std::vector<Distribution>> LaserTrainPredict(
       if (count > 0 && sum > 0) calibration[c] = sum / count;
     }
   }
+  // μ of one LMVG: per category, the vote rule over its exemplars' ψ
+  // (divided by c_i), leaving out exemplars of room `skip_room` (-1: none);
+  // -inf for a category left without exemplars.
+  auto mu_of = [&](int g, int skip_room, Eigen::RowVectorXf* mu) -> Status {
+    std::vector<double> row;
+    for (int c = 0; c < k; ++c) {
+      std::vector<learning::ElementId> ids;
+      for (learning::ElementId e : exemplars[c]) {
+        if (data.graph_room[e] != skip_room) ids.push_back(e);
+      }
+      if (ids.empty()) {
+        (*mu)[c] = kNone;
+        continue;
+      }
+      row.resize(ids.size());
+      RC_RETURN_IF_ERROR(data.psi->Affinities(g, ids, row));
+      double v = data.vote == categorize::LaserVote::kBest
+                     ? *std::max_element(row.begin(), row.end())
+                     : std::accumulate(row.begin(), row.end(), 0.0) /
+                           static_cast<double>(row.size());
+      (*mu)[c] = static_cast<float>(v / calibration[c]);
+    }
+    return Status::Ok();
+  };
+  double temperature = 0;
+  if (data.calibrate_temperature) {
+    std::vector<int> rows;
+    for (int c = 0; c < k; ++c)
+      rows.insert(rows.end(), by_category[c].begin(), by_category[c].end());
+    Eigen::MatrixXf mu(rows.size(), k);
+    std::vector<CategoryId> labels;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      Eigen::RowVectorXf m(k);
+      RC_RETURN_IF_ERROR(mu_of(rows[i], data.graph_room[rows[i]], &m));
+      mu.row(i) = m;
+      labels.push_back(data.room_label[data.graph_room[rows[i]]]);
+    }
+    RC_ASSIGN_OR_RETURN(vision::TemperatureCalibration t,
+                        vision::CalibrateTemperature(mu, labels));
+    temperature = t.temperature;
+  }
   if (stats) {
     stats->training_lmvgs = members.total();
     stats->exemplars = total;
     stats->calibration = calibration;
+    stats->temperature = temperature;
   }
 
   std::vector<Distribution> out;
@@ -86,6 +129,15 @@ Result<std::vector<Distribution>> LaserTrainPredict(
     std::vector<Distribution> votes;
     for (int g = 0; g < static_cast<int>(data.graph_room.size()); ++g) {
       if (data.graph_room[g] != r) continue;
+      if (data.calibrate_temperature) {
+        Eigen::RowVectorXf mu(k);
+        RC_RETURN_IF_ERROR(mu_of(g, -1, &mu));
+        Distribution d;
+        d.available = true;
+        d.p = vision::TemperatureSoftmax(mu, temperature);
+        votes.push_back(std::move(d));
+        continue;
+      }
       std::vector<std::vector<double>> psi(k);
       for (int c = 0; c < k; ++c) {
         psi[c].resize(exemplars[c].size());

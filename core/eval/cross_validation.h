@@ -40,12 +40,18 @@ struct LaserData {
   bool calibrate_per_category = false;
   // μ_i of eq. (8): the paper's mean over the exemplars, or the best one.
   categorize::LaserVote vote = categorize::LaserVote::kMean;
+  // P = softmax(μ / τ) instead of eq. (8)'s μ_i / Σ μ_j, with τ fitted per
+  // fold (maximum likelihood, vision::CalibrateTemperature) on the training
+  // LMVGs, each scored without the exemplars of its own room: laser votes
+  // then have a confidence learned the way vision's are. Off = the paper.
+  bool calibrate_temperature = false;
 };
 
 struct LaserModelStats {
   int training_lmvgs = 0;
   int exemplars = 0;
   std::vector<double> calibration;  // c_i per category (1 when off)
+  double temperature = 0;           // τ when calibrate_temperature, else 0
 };
 
 // Selects a dictionary from the LMVGs of `train_rooms` and returns the laser

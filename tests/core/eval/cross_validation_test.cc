@@ -64,15 +64,20 @@ TEST(LaserCvTest, LeaveOneFlatOutNeverSeesTheHeldOutFlat) {
   for (DictionaryMethod m :
        {DictionaryMethod::kGreedy, DictionaryMethod::kAffinityPropagation,
         DictionaryMethod::kMcabe}) {
-    auto run = LaserCrossValidate(w.data, *folds, m,
-                                  categorize::TrainerOptions{}, nullptr);
-    ASSERT_TRUE(run.ok()) << run.status().ToString();
-    for (int r = 0; r < w.rooms; ++r) {
-      ASSERT_TRUE(run->rooms[r].available);
-      // Any ψ = 1 reaching the vote would tilt it: uniform means no leak.
-      EXPECT_TRUE(IsUniform(run->rooms[r]))
-          << categorize::DictionaryMethodName(m) << " room " << r;
-      EXPECT_NEAR(Sum(run->rooms[r]), 1.0, 1e-12);
+    for (bool temperature : {false, true}) {
+      LaserData data = w.data;
+      data.calibrate_temperature = temperature;
+      auto run = LaserCrossValidate(data, *folds, m,
+                                    categorize::TrainerOptions{}, nullptr);
+      ASSERT_TRUE(run.ok()) << run.status().ToString();
+      for (int r = 0; r < w.rooms; ++r) {
+        ASSERT_TRUE(run->rooms[r].available);
+        // Any ψ = 1 reaching the vote would tilt it: uniform means no leak.
+        EXPECT_TRUE(IsUniform(run->rooms[r]))
+            << categorize::DictionaryMethodName(m) << " room " << r
+            << (temperature ? " (temperature)" : "");
+        EXPECT_NEAR(Sum(run->rooms[r]), 1.0, 1e-12);
+      }
     }
   }
 }
@@ -162,6 +167,37 @@ TEST(LaserCvTest, TheBestVoteFollowsTheClosestExemplarTheMeanVoteTheCategoryAver
   EXPECT_EQ((*mean)[0].Map(), 1);
   EXPECT_NEAR((*best)[0].p[0], 0.9 / 1.3, 1e-12);
   EXPECT_EQ((*best)[0].Map(), 0);
+}
+
+TEST(LaserCvTest, ATemperatureFittedOnTrainingLmvgsSharpensASeparableVote) {
+  // Eight rooms, one LMVG each, categories {0,0,0,0,1,1,1,1}: ψ 0.6 within
+  // a category, 0.3 across. Eq. (8) gives every room (2/3, 1/3); the training
+  // LMVGs (each without its own room) are perfectly separated by μ, so the
+  // fitted τ is small and the held-out room's answer close to certain.
+  const int n = 8;
+  std::vector<double> m(n * n);
+  std::vector<CategoryId> labels;
+  for (int a = 0; a < n; ++a) {
+    labels.push_back(a / 4);
+    for (int b = 0; b < n; ++b) m[a * n + b] = a == b ? 1.0 : (a / 4 == b / 4 ? 0.6 : 0.3);
+  }
+  auto psi = std::move(learning::DenseAffinityProvider::Create(n, m)).value();
+  LaserData data;
+  data.num_categories = 2;
+  data.room_label = labels;
+  for (int g = 0; g < n; ++g) data.graph_room.push_back(g);
+  data.psi = psi.get();
+  const std::vector<int> train = {1, 2, 3, 4, 5, 6, 7};
+  auto plain = LaserTrainPredict(data, train, {0}, DictionaryMethod::kGreedy, {});
+  ASSERT_TRUE(plain.ok());
+  EXPECT_NEAR((*plain)[0].p[0], 2.0 / 3.0, 1e-12);
+  data.calibrate_temperature = true;
+  LaserModelStats stats;
+  auto sharp = LaserTrainPredict(data, train, {0}, DictionaryMethod::kGreedy, {}, &stats);
+  ASSERT_TRUE(sharp.ok()) << sharp.status().ToString();
+  EXPECT_GT(stats.temperature, 0);
+  EXPECT_GT((*sharp)[0].p[0], 0.99);
+  EXPECT_NEAR(Sum((*sharp)[0]), 1.0, 1e-9);
 }
 
 // Vision parts: random features; each room's parts also have an exact copy
