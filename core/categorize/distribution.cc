@@ -39,6 +39,13 @@ Result<LaserVote> ParseLaserVote(std::string_view name) {
                               std::string(name) + "'");
 }
 
+double LaserCategoryScore(const std::vector<double>& psi, LaserVote vote) {
+  if (psi.empty()) return 0.0;
+  return vote == LaserVote::kBest
+             ? *std::max_element(psi.begin(), psi.end())
+             : std::accumulate(psi.begin(), psi.end(), 0.0) / static_cast<double>(psi.size());
+}
+
 Result<Distribution> LaserPartDistribution(const std::vector<std::vector<double>>& psi,
                                            LaserVote vote) {
   const int k = static_cast<int>(psi.size());
@@ -51,10 +58,7 @@ Result<Distribution> LaserPartDistribution(const std::vector<std::vector<double>
                                     std::to_string(i) + " exemplar is not a finite ψ ≥ 0");
       }
     }
-    if (psi[i].empty()) continue;
-    mu[i] = vote == LaserVote::kBest ? *std::max_element(psi[i].begin(), psi[i].end())
-                                     : std::accumulate(psi[i].begin(), psi[i].end(), 0.0) /
-                                           static_cast<double>(psi[i].size());
+    mu[i] = LaserCategoryScore(psi[i], vote);
   }
   const double total = std::accumulate(mu.begin(), mu.end(), 0.0);
   Distribution d;

@@ -34,6 +34,10 @@ const char* LaserVoteName(LaserVote v);  // "mean" | "best"
 // "mean" | "best"; INVALID_ARGUMENT naming the value otherwise.
 Result<LaserVote> ParseLaserVote(std::string_view name);
 
+// μ_i of one category: the mean (or, kBest, the largest) of a part's ψ to
+// that category's exemplars; 0 when there is none.
+double LaserCategoryScore(const std::vector<double>& psi, LaserVote vote);
+
 // Eq. (8): μ_i = mean ψ between a part and the exemplars of category i
 // (kBest: the largest of them); P_i = μ_i / Σ_j μ_j. `psi[i]` holds the
 // affinities to category i's exemplars (an empty category has μ_i = 0).

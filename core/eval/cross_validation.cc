@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
-#include <numeric>
 
 #include "core/learning/category_members.h"
 
@@ -92,11 +91,8 @@ Result<std::vector<Distribution>> LaserTrainPredict(
       }
       row.resize(ids.size());
       RC_RETURN_IF_ERROR(data.psi->Affinities(g, ids, row));
-      double v = data.vote == categorize::LaserVote::kBest
-                     ? *std::max_element(row.begin(), row.end())
-                     : std::accumulate(row.begin(), row.end(), 0.0) /
-                           static_cast<double>(row.size());
-      (*mu)[c] = static_cast<float>(v / calibration[c]);
+      (*mu)[c] = static_cast<float>(
+          categorize::LaserCategoryScore(row, data.vote) / calibration[c]);
     }
     return Status::Ok();
   };

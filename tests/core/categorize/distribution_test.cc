@@ -38,6 +38,9 @@ TEST(LaserVoteTest, TheBestVoteTakesEachCategorysLargestAffinity) {
   EXPECT_STREQ(LaserVoteName(LaserVote::kBest), "best");
   EXPECT_STREQ(LaserVoteName(LaserVote::kMean), "mean");
   EXPECT_FALSE(LaserPartDistribution({{0.2, -1.0}}, LaserVote::kBest).ok());
+  EXPECT_DOUBLE_EQ(LaserCategoryScore({0.1, 0.1, 0.9}, LaserVote::kBest), 0.9);
+  EXPECT_NEAR(LaserCategoryScore({0.1, 0.1, 0.9}, LaserVote::kMean), 1.1 / 3, 1e-12);
+  EXPECT_EQ(LaserCategoryScore({}, LaserVote::kBest), 0.0);
 }
 
 TEST(LaserVoteTest, AllZeroAffinitiesAreUniformNotNaN) {
