@@ -24,6 +24,7 @@
 #include "core/eval/report.h"
 #include "core/eval/separability.h"
 #include "core/lmvg/lmvg_hash.h"
+#include "core/lmvg/shape.h"
 #include "core/matching/graph_matcher.h"
 #include "core/sim/dataset.h"
 #if ROOMCAT_EVAL_BASELINES
@@ -49,7 +50,7 @@ constexpr char kUsage[] =
     "                    [--inner-folds N] [--no-vision] [--a-priori-variant "
     "V]\n"
     "                    [--variants V1,V2,...] [--laser-vote mean|best]\n"
-    "                    [--laser-temperature]\n"
+    "                    [--laser-temperature] [--laser-shape]\n"
     "  Experiments (paper §7, SPEC §11):\n"
     "    tour-length  laser MCABE for each short-tour length (Table 2)\n"
     "    dictionary   greedy / AP / MCABE laser dictionaries (Table 3) and "
@@ -70,13 +71,18 @@ constexpr char kUsage[] =
     "    separability  the laser features without dictionary or vote: mean ψ\n"
     "                 between categories and cross-validated 1-nearest\n"
     "                 neighbour on ψ and on LMVG size alone; MCABE with the\n"
-    "                 eq. (8) mean vote and the best-exemplar vote (diagnostic)\n"
+    "                 eq. (8) mean vote and the best-exemplar vote, each\n"
+    "                 without and with the shape term; shape alone (diagnostic)\n"
     "  Pairwise ψ, LMVGs and vision parts are cached in --cache-dir (default\n"
     "  REPORT_DIR/cache) and reused by every fold and every later run.\n"
     "  --laser-vote best: μ_i of eq. (8) is the best ψ to category i's\n"
     "  exemplars, not the mean (dictionary, tour-length, fusion).\n"
     "  --laser-temperature: laser P = softmax(μ/τ), τ fitted per fold on the\n"
-    "  training LMVGs (as vision's), instead of μ_i / Σ μ_j.\n"
+    "  training LMVGs (as vision's), instead of μ_i / Σ μ_j (every laser\n"
+    "  experiment).\n"
+    "  --laser-shape: each LMVG's distribution times p(shape | c), a Gaussian\n"
+    "  per category on its log principal-axis spreads, fitted per fold (not\n"
+    "  in the paper; dictionary, tour-length, fusion, normalization).\n"
     "  --inner-folds N: inner folds per outer fold for the honest w and the\n"
     "  normalization choice (0 = all).\n";
 
@@ -103,6 +109,8 @@ struct Args {
   categorize::LaserVote laser_vote = categorize::LaserVote::kMean;
   // softmax(μ/τ) with τ fitted per fold instead of μ_i / Σ μ_j (same).
   bool laser_temperature = false;
+  // Multiply each LMVG's distribution by p(shape | c), fitted per fold (same).
+  bool laser_shape = false;
 };
 
 std::vector<std::string> Split(const std::string& s) {
@@ -185,6 +193,7 @@ struct LaserSet {
   std::unique_ptr<learning::DenseAffinityProvider> psi;
   std::vector<double> score;  // raw matching scores, same layout as ψ
   eval::PsiMatrixReport psi_report;
+  std::vector<lmvg::Shape> shapes;  // per graph (lmvg::ShapeOf)
   double seconds = 0;
 };
 
@@ -232,6 +241,14 @@ Result<LaserSet> BuildLaserSet(const Args& args, const Rooms& rooms,
       }
     }
     bar.Done(std::to_string(set.graphs.size()) + " LMVGs");
+  }
+  for (size_t g = 0; g < set.graphs.size(); ++g) {
+    auto shape = lmvg::ShapeOf(set.graphs[g]);
+    if (!shape.ok()) {
+      return shape.status().WithContext("LMVG " + std::to_string(g) + " of room " +
+                                        rooms.ids[set.graph_room[g]]);
+    }
+    set.shapes.push_back(*shape);
   }
   RC_ASSIGN_OR_RETURN(auto matcher,
                       matching::MakeFastMatcher(trainer.runtime.matching));
@@ -286,11 +303,18 @@ std::vector<int> NodeCounts(const LaserSet& set) {
   return nodes;
 }
 
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
 eval::LaserData LaserDataOf(const Args& args, const Rooms& rooms, LaserSet& set,
                             int k) {
   eval::LaserData d;
   d.vote = args.laser_vote;
   d.calibrate_temperature = args.laser_temperature;
+  if (args.laser_shape) d.shape = set.shapes;
   d.num_categories = k;
   d.room_label = rooms.labels;
   d.graph_room = set.graph_room;
@@ -426,17 +450,22 @@ std::string Header(const Args& args, const Rooms& rooms,
        "(label-free, "
        "every 5th scan), so that all folds share one set of LMVGs and one ψ "
        "matrix.\n\n";
-  const bool laser_options_apply =
-      args.experiment != "normalization" && args.experiment != "separability";
-  if (laser_options_apply && args.laser_vote != categorize::LaserVote::kMean) {
+  // RunEvalCommand refuses these options where they do not apply.
+  if (args.laser_vote != categorize::LaserVote::kMean) {
     s << "Laser vote: **" << categorize::LaserVoteName(args.laser_vote)
       << "** (μ_i = the best ψ to category i's exemplars, not eq. (8)'s "
          "mean).\n\n";
   }
-  if (laser_options_apply && args.laser_temperature) {
+  if (args.laser_temperature) {
     s << "Laser distributions: **softmax(μ/τ)**, τ fitted per fold on the "
          "training LMVGs (each without its own room's exemplars), not eq. "
          "(8)'s μ_i / Σ μ_j.\n\n";
+  }
+  if (args.laser_shape) {
+    s << "Laser shape term: each LMVG's distribution is multiplied by **p(shape "
+         "| c)**, a Gaussian per category on the log principal-axis spreads of "
+         "its wall points, fitted per fold on the training LMVGs (not in the "
+         "paper).\n\n";
   }
   return s.str();
 }
@@ -951,14 +980,12 @@ int RunSeparability(const Args& args, const Rooms& rooms,
   if (!set.ok()) return Fail(set.status());
   const int n = static_cast<int>(set->graphs.size());
   const std::vector<int> nodes = NodeCounts(*set);
-  auto psi = eval::NormalizedPsi(set->score, nodes,
-                                 trainer.runtime.matching.psi_normalization);
-  if (!psi.ok()) return Fail(psi.status());
   eval::GraphSimilarity by_psi;
   by_psi.num_categories = k;
   by_psi.room_label = rooms.labels;
   by_psi.graph_room = set->graph_room;
-  by_psi.similarity = std::move(*psi);
+  by_psi.similarity.assign(set->psi->row(0), set->psi->row(0) + size_t(n) * n);
+  const std::vector<lmvg::Shape>& shapes = set->shapes;
   eval::GraphSimilarity by_size = by_psi;
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j)
@@ -988,6 +1015,27 @@ int RunSeparability(const Args& args, const Rooms& rooms,
     const double median = v.size() % 2 ? v[v.size() / 2]
                                        : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
     md << median << " | " << v.front() << " | " << v.back() << " |\n";
+  }
+  // LMVG shapes per category.
+  md << "\n## LMVG shape per category\n\nSpread (standard deviation, m) of "
+        "the wall points along the local map's principal axes; median over "
+        "the category's LMVGs.\n\n| category | major | minor | major / minor "
+        "|\n|---|---|---|---|\n";
+  for (int c = 0; c < k; ++c) {
+    std::vector<double> major, minor, ratio;
+    for (int g = 0; g < n; ++g) {
+      if (rooms.labels[set->graph_room[g]] != c) continue;
+      major.push_back(shapes[g].major);
+      minor.push_back(shapes[g].minor);
+      ratio.push_back(shapes[g].major / shapes[g].minor);
+    }
+    md << "| " << categories.abbrev(c) << " | ";
+    if (major.empty()) {
+      md << "– | – | – |\n";
+      continue;
+    }
+    md << F2(Median(major)) << " | " << F2(Median(minor)) << " | "
+       << F2(Median(ratio)) << " |\n";
   }
   auto mean = eval::MeanCategorySimilarity(by_psi, rooms.groups);
   if (!mean.ok()) return Fail(mean.status());
@@ -1042,18 +1090,41 @@ int RunSeparability(const Args& args, const Rooms& rooms,
     rows.push_back({title, *ms, Elapsed(t)});
     runs.push_back(std::move(*run));
   }
-  md << "## MCABE dictionary: eq. (8) mean vote and best-exemplar vote\n\n"
+  {
+    const auto t = Clock::now();
+    auto run = eval::ShapeOnlyCrossValidate(shapes, set->graph_room,
+                                            rooms.labels, k, rooms.folds);
+    if (!run.ok()) return Fail(run.status());
+    md << "## Shape alone\n\nEach held-out LMVG gets P(c) ∝ p(shape | c), "
+          "the shape model fitted on the fold's training LMVGs; the room "
+          "votes over its LMVGs.\n\n";
+    const std::string title = "shape alone (Gaussian per category)";
+    auto ms = Report(*run, rooms.labels, categories,
+                     args.out / "shape_only.svg", title, &md);
+    if (!ms.ok()) return Fail(ms.status());
+    rows.push_back({title, *ms, Elapsed(t)});
+    runs.push_back(std::move(*run));
+  }
+  md << "## MCABE dictionary: eq. (8) mean vote and best-exemplar vote, "
+        "without and with the shape term\n\n"
         "The same MCABE dictionary per fold; μ_i is the mean ψ to category "
         "i's exemplars (the paper's eq. 8) or the largest one (as the vision "
-        "vote).\n\n";
+        "vote); \"+ shape\" multiplies each LMVG's distribution by p(shape | "
+        "c) (naive Bayes)"
+     << (args.laser_temperature ? "; P = softmax(μ/τ), τ fitted per fold" : "")
+     << ".\n\n";
+  for (const bool with_shape : {false, true})
   for (categorize::LaserVote vote :
        {categorize::LaserVote::kMean, categorize::LaserVote::kBest}) {
     const auto t = Clock::now();
     eval::LaserData data = LaserDataOf(args, rooms, *set, k);
     data.vote = vote;
-    const std::string name = std::string("mcabe_") + categorize::LaserVoteName(vote);
+    data.shape = with_shape ? shapes : std::vector<lmvg::Shape>{};
+    const std::string name = std::string("mcabe_") +
+                             categorize::LaserVoteName(vote) +
+                             (with_shape ? "_shape" : "");
     ProgressBar bar("MCABE folds, " + std::string(categorize::LaserVoteName(vote)) +
-                    " vote");
+                    " vote" + (with_shape ? " + shape" : ""));
     auto run = eval::LaserCrossValidate(
         data, rooms.folds, DictionaryMethod::kMcabe, trainer, pool,
         [&](int d, int tot) { bar.Update(static_cast<double>(d) / tot); });
@@ -1061,7 +1132,12 @@ int RunSeparability(const Args& args, const Rooms& rooms,
     bar.Done();
     const std::string title =
         std::string("MCABE, ") + categorize::LaserVoteName(vote) + " vote" +
-        (vote == categorize::LaserVote::kMean ? " (paper)" : "");
+        (args.laser_temperature ? " + τ" : "") +
+        (with_shape ? " + shape"
+                    : (vote == categorize::LaserVote::kMean &&
+                               !args.laser_temperature
+                           ? " (paper)"
+                           : ""));
     auto ms = Report(run->rooms, rooms.labels, categories,
                      args.out / (name + ".svg"), title, &md);
     if (!ms.ok()) return Fail(ms.status());
@@ -1076,8 +1152,11 @@ int RunSeparability(const Args& args, const Rooms& rooms,
   Status s = WritePredictions(args.out / "predictions.tsv", rooms, categories,
                               {{"nn_psi", &runs[0]},
                                {"nn_size", &runs[1]},
-                               {"mcabe_mean", &runs[2]},
-                               {"mcabe_best", &runs[3]}});
+                               {"shape_only", &runs[2]},
+                               {"mcabe_mean", &runs[3]},
+                               {"mcabe_best", &runs[4]},
+                               {"mcabe_mean_shape", &runs[5]},
+                               {"mcabe_best_shape", &runs[6]}});
   if (s.ok()) s = eval::WriteTextFile(args.out / "report.md", md.str());
   if (!s.ok()) return Fail(s);
   std::cout << md.str();
@@ -1087,6 +1166,7 @@ int RunSeparability(const Args& args, const Rooms& rooms,
 
 int RunEvalCommand(const std::vector<std::string>& argv) {
   Args args;
+  bool laser_vote_given = false;
   for (size_t i = 0; i < argv.size(); ++i) {
     const std::string& a = argv[i];
     if (a == "-h" || a == "--help") {
@@ -1099,6 +1179,10 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
     }
     if (a == "--laser-temperature") {
       args.laser_temperature = true;
+      continue;
+    }
+    if (a == "--laser-shape") {
+      args.laser_shape = true;
       continue;
     }
     if (i + 1 >= argv.size()) {
@@ -1142,6 +1226,7 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
         return 2;
       }
       args.laser_vote = *p;
+      laser_vote_given = true;
     } else if (a == "--variants") {
       if (!ParseList(v, eval::ParseLaserVariant, &args.variants)) return 2;
       if (args.variants.empty()) {
@@ -1181,6 +1266,27 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
                  "normalization, separability)\n";
     return 2;
   }
+  // Options that an experiment would ignore are refused, not dropped.
+  const auto refuse = [&](const std::string& option, const std::string& why) {
+    std::cerr << "roomcat eval: " << option << " does not apply to --experiment "
+              << args.experiment << " (" << why << ")\n";
+    return 2;
+  };
+  const std::string& x = args.experiment;
+  if (x == "baselines" && (laser_vote_given || args.laser_temperature || args.laser_shape)) {
+    return refuse(laser_vote_given ? "--laser-vote"
+                  : args.laser_temperature ? "--laser-temperature"
+                                           : "--laser-shape",
+                  "the baselines have no eq. (8) vote");
+  }
+  if (laser_vote_given && x == "normalization")
+    return refuse("--laser-vote", "its votes come from --variants, e.g. product+best");
+  if (laser_vote_given && x == "separability")
+    return refuse("--laser-vote", "it reports both votes");
+  if (args.laser_shape && x == "separability")
+    return refuse("--laser-shape", "it reports both, without and with the shape term");
+  if (!args.variants.empty() && x != "normalization")
+    return refuse("--variants", "only the normalization experiment compares variants");
   const CategorySet& categories = CategorySet::Default();
   auto rooms = LoadRooms(args, categories);
   if (!rooms.ok()) return Fail(rooms.status());

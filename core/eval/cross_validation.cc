@@ -5,7 +5,9 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <optional>
 
+#include "core/categorize/shape_model.h"
 #include "core/learning/category_members.h"
 
 namespace roomcat::eval {
@@ -46,6 +48,11 @@ Result<std::vector<Distribution>> LaserTrainPredict(
   }
   if (present.empty())
     return FailedPreconditionError("no training LMVG in this fold");
+  if (!data.shape.empty() && data.shape.size() != data.graph_room.size()) {
+    return InvalidArgumentError("laser data has " + std::to_string(data.shape.size()) +
+                                " shapes for " + std::to_string(data.graph_room.size()) +
+                                " LMVGs");
+  }
   std::vector<std::vector<learning::ElementId>> exemplars(k);
   RC_ASSIGN_OR_RETURN(
       learning::CategoryMembers chosen,
@@ -113,6 +120,24 @@ Result<std::vector<Distribution>> LaserTrainPredict(
                         vision::CalibrateTemperature(mu, labels));
     temperature = t.temperature;
   }
+  // p(shape | c), fitted on the training LMVGs only.
+  std::optional<categorize::ShapeModel> shape_model;
+  if (!data.shape.empty()) {
+    std::vector<lmvg::Shape> shapes;
+    std::vector<CategoryId> labels;
+    for (int c = 0; c < k; ++c) {
+      for (learning::ElementId g : by_category[c]) {
+        shapes.push_back(data.shape[g]);
+        labels.push_back(c);
+      }
+    }
+    RC_ASSIGN_OR_RETURN(shape_model, categorize::ShapeModel::Fit(shapes, labels, k));
+  }
+  auto with_shape = [&](int g, Distribution d) -> Result<Distribution> {
+    if (!shape_model) return d;
+    RC_ASSIGN_OR_RETURN(std::vector<double> ll, shape_model->LogLikelihood(data.shape[g]));
+    return categorize::WithShapeLikelihood(d, ll);
+  };
   if (stats) {
     stats->training_lmvgs = members.total();
     stats->exemplars = total;
@@ -131,6 +156,7 @@ Result<std::vector<Distribution>> LaserTrainPredict(
         Distribution d;
         d.available = true;
         d.p = vision::TemperatureSoftmax(mu, temperature);
+        RC_ASSIGN_OR_RETURN(d, with_shape(g, std::move(d)));
         votes.push_back(std::move(d));
         continue;
       }
@@ -142,6 +168,7 @@ Result<std::vector<Distribution>> LaserTrainPredict(
       }
       RC_ASSIGN_OR_RETURN(Distribution d,
                           categorize::LaserPartDistribution(psi, data.vote));
+      RC_ASSIGN_OR_RETURN(d, with_shape(g, std::move(d)));
       votes.push_back(std::move(d));
     }
     RC_ASSIGN_OR_RETURN(Distribution room, categorize::SoftVote(votes, k));

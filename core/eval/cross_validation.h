@@ -18,6 +18,7 @@
 #include "core/common/thread_pool.h"
 #include "core/eval/folds.h"
 #include "core/learning/affinity_provider.h"
+#include "core/lmvg/shape.h"
 #include "core/vision/feature_extractor.h"
 #include "core/vision/vision_voting.h"
 
@@ -45,6 +46,10 @@ struct LaserData {
   // LMVGs, each scored without the exemplars of its own room: laser votes
   // then have a confidence learned the way vision's are. Off = the paper.
   bool calibrate_temperature = false;
+  // Per LMVG (same order as graph_room): its shape. Non-empty = each LMVG's
+  // distribution is multiplied by p(shape | c) of a categorize::ShapeModel
+  // fitted per fold on the training LMVGs (naive Bayes). Empty = the paper.
+  std::vector<lmvg::Shape> shape;
 };
 
 struct LaserModelStats {

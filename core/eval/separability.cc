@@ -6,6 +6,8 @@
 #include <limits>
 #include <string>
 
+#include "core/categorize/shape_model.h"
+
 namespace roomcat::eval {
 
 Status GraphSimilarity::Validate() const {
@@ -126,6 +128,72 @@ Result<std::vector<categorize::Distribution>> NearestNeighbourCrossValidate(
       d.p.resize(k);
       for (int c = 0; c < k; ++c) d.p[c] = votes[c] / static_cast<double>(graphs_of[r].size());
       out[r] = std::move(d);
+    }
+  }
+  return out;
+}
+
+Result<std::vector<categorize::Distribution>> ShapeOnlyCrossValidate(
+    const std::vector<lmvg::Shape>& shape, const std::vector<int>& graph_room,
+    const std::vector<CategoryId>& room_label, int num_categories,
+    const std::vector<Fold>& folds) {
+  if (shape.size() != graph_room.size()) {
+    return InvalidArgumentError(std::to_string(shape.size()) + " shapes for " +
+                                std::to_string(graph_room.size()) + " graphs");
+  }
+  const int rooms = static_cast<int>(room_label.size());
+  std::vector<std::vector<int>> graphs_of(rooms);
+  for (size_t g = 0; g < graph_room.size(); ++g) {
+    if (graph_room[g] < 0 || graph_room[g] >= rooms) {
+      return InvalidArgumentError("graph " + std::to_string(g) + " belongs to room " +
+                                  std::to_string(graph_room[g]) + ", not one of the " +
+                                  std::to_string(rooms) + " rooms");
+    }
+    graphs_of[graph_room[g]].push_back(static_cast<int>(g));
+  }
+  const int k = num_categories;
+  std::vector<categorize::Distribution> out(rooms, categorize::Distribution::Unavailable(k));
+  std::vector<char> tested(rooms, 0);
+  categorize::Distribution uniform;
+  uniform.available = true;
+  uniform.p.assign(k, 1.0 / k);
+  for (size_t f = 0; f < folds.size(); ++f) {
+    std::vector<char> in_train(rooms, 0);
+    std::vector<lmvg::Shape> train;
+    std::vector<CategoryId> labels;
+    for (int r : folds[f].train) {
+      if (r < 0 || r >= rooms) {
+        return InvalidArgumentError("fold " + std::to_string(f) + " trains on room " +
+                                    std::to_string(r) + " of " + std::to_string(rooms));
+      }
+      in_train[r] = 1;
+      for (int g : graphs_of[r]) {
+        train.push_back(shape[g]);
+        labels.push_back(room_label[r]);
+      }
+    }
+    if (train.empty()) continue;
+    RC_ASSIGN_OR_RETURN(categorize::ShapeModel model,
+                        categorize::ShapeModel::Fit(train, labels, k));
+    for (int r : folds[f].test) {
+      if (r < 0 || r >= rooms || in_train[r] || tested[r]) {
+        return InvalidArgumentError("fold " + std::to_string(f) + " tests room " +
+                                    std::to_string(r) +
+                                    ", which does not exist, is trained on, or is "
+                                    "tested by another fold");
+      }
+      tested[r] = 1;
+      if (graphs_of[r].empty()) continue;
+      categorize::Distribution room;
+      room.available = true;
+      room.p.assign(k, 0.0);
+      for (int g : graphs_of[r]) {
+        RC_ASSIGN_OR_RETURN(std::vector<double> ll, model.LogLikelihood(shape[g]));
+        RC_ASSIGN_OR_RETURN(categorize::Distribution d,
+                            categorize::WithShapeLikelihood(uniform, ll));
+        for (int c = 0; c < k; ++c) room.p[c] += d.p[c] / graphs_of[r].size();
+      }
+      out[r] = std::move(room);
     }
   }
   return out;

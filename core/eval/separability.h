@@ -13,6 +13,7 @@
 #include "core/common/categories.h"
 #include "core/common/status.h"
 #include "core/eval/folds.h"
+#include "core/lmvg/shape.h"
 
 namespace roomcat::eval {
 
@@ -39,6 +40,16 @@ Result<std::vector<double>> MeanCategorySimilarity(
 // room without graphs, or when the fold has no training graph.
 Result<std::vector<categorize::Distribution>> NearestNeighbourCrossValidate(
     const GraphSimilarity& data, const std::vector<Fold>& folds);
+
+// Cross-validated shape alone: in every fold a categorize::ShapeModel is
+// fitted on the shapes of the training rooms' graphs, each held-out graph
+// gets P(c) ∝ p(shape | c), and a room's distribution is the mean over its
+// graphs. Unavailable for a room without graphs. `shape[g]` belongs to room
+// `graph_room[g]`.
+Result<std::vector<categorize::Distribution>> ShapeOnlyCrossValidate(
+    const std::vector<lmvg::Shape>& shape, const std::vector<int>& graph_room,
+    const std::vector<CategoryId>& room_label, int num_categories,
+    const std::vector<Fold>& folds);
 
 }  // namespace roomcat::eval
 

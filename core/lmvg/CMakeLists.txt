@@ -5,6 +5,7 @@ roomcat_core_library(roomcat_core_lmvg
     lmvg_hash.cc
     lmvg_proto.cc
     render.cc
+    shape.cc
   DEPS
     roomcat_core_common
     roomcat_proto_msgs

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -95,6 +96,57 @@ TEST(EvalCommandTest, NormalizationReportsHonestFiguresAndReusesTheCache) {
   EXPECT_EQ(fs::file_size(files[0]), size);
   EXPECT_EQ(ReadAll(out / "predictions.tsv"),
             ReadAll(out2 / "predictions.tsv"));
+}
+
+// RunEvalCommand's exit code, with what it wrote to stderr in `err`.
+int RunCapturingErrors(const std::vector<std::string>& args, std::string* err) {
+  std::ostringstream captured;
+  std::streambuf* old = std::cerr.rdbuf(captured.rdbuf());
+  const int rc = RunEvalCommand(args);
+  std::cerr.rdbuf(old);
+  *err = captured.str();
+  return rc;
+}
+
+TEST(EvalCommandTest, SeparabilityReportsTheShapeTermAndShapeAlone) {
+  testing::TempDir dir;
+  const fs::path data = TinyDataset(dir.path());
+  const fs::path out = dir.path() / "report";
+  ASSERT_EQ(RunEvalCommand({"--dataset", data.string(), "--experiment", "separability",
+                            "--out", out.string(), "--tour-lengths", "40", "--no-vision",
+                            "--threads", "1", "--laser-temperature"}),
+            0);
+  const std::string report = ReadAll(out / "report.md");
+  EXPECT_NE(report.find("## LMVG shape per category"), std::string::npos) << report;
+  EXPECT_NE(report.find("shape alone (Gaussian per category)"), std::string::npos);
+  EXPECT_NE(report.find("MCABE, best vote + τ + shape"), std::string::npos);
+  EXPECT_NE(report.find("MCABE, mean vote + τ |"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "shape_only.svg"));
+  const std::string tsv = ReadAll(out / "predictions.tsv");
+  EXPECT_NE(tsv.find("mcabe_best_shape_map"), std::string::npos) << tsv.substr(0, 400);
+}
+
+TEST(EvalCommandTest, OptionsAnExperimentWouldIgnoreAreRefusedByName) {
+  const std::vector<std::string> base = {"--dataset", "x", "--out", "y"};
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--experiment", "dictionary", "--laser-vote", "max"}, "max"},
+      {{"--experiment", "normalization", "--variants", "product,bogus"}, "bogus"},
+      {{"--experiment", "normalization", "--variants", ","}, "at least one variant"},
+      {{"--experiment", "separability", "--laser-vote", "best"},
+       "--laser-vote does not apply to --experiment separability"},
+      {{"--experiment", "normalization", "--laser-vote", "best"}, "--variants"},
+      {{"--experiment", "baselines", "--laser-shape"}, "--laser-shape does not apply"},
+      {{"--experiment", "baselines", "--laser-temperature"}, "--laser-temperature"},
+      {{"--experiment", "separability", "--laser-shape"}, "--laser-shape does not apply"},
+      {{"--experiment", "dictionary", "--variants", "product"}, "--variants does not apply"},
+  };
+  for (const auto& [extra, expected] : cases) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), extra.begin(), extra.end());
+    std::string err;
+    EXPECT_EQ(RunCapturingErrors(args, &err), 2) << extra[1] << " " << extra[3];
+    EXPECT_NE(err.find(expected), std::string::npos) << err;
+  }
 }
 
 TEST(EvalCommandTest, BadArgumentsAreRefusedNamingTheProblem) {

@@ -200,6 +200,42 @@ TEST(LaserCvTest, ATemperatureFittedOnTrainingLmvgsSharpensASeparableVote) {
   EXPECT_NEAR(Sum((*sharp)[0]), 1.0, 1e-9);
 }
 
+TEST(LaserCvTest, TheShapeTermBreaksATieOfPsiTowardsTheCategoryOfThatShape) {
+  // ψ is 0.5 between every two different LMVGs, so eq. (8) is uniform; the
+  // training LMVGs of category 0 are long and narrow, those of category 1
+  // square. A narrow held-out LMVG goes to category 0, a square one to 1.
+  const int n = 10;
+  std::vector<double> m(n * n, 0.5);
+  for (int a = 0; a < n; ++a) m[a * n + a] = 1.0;
+  auto psi = std::move(learning::DenseAffinityProvider::Create(n, m)).value();
+  LaserData data;
+  data.num_categories = 2;
+  for (int g = 0; g < n; ++g) {
+    data.graph_room.push_back(g);
+    data.room_label.push_back(g % 2);
+    const double wobble = 1.0 + 0.05 * (g / 2);
+    data.shape.push_back(g % 2 == 0 ? lmvg::Shape{4.0 * wobble, 0.5 / wobble}
+                                    : lmvg::Shape{2.0 * wobble, 1.9 / wobble});
+  }
+  data.psi = psi.get();
+  const std::vector<int> train = {2, 3, 4, 5, 6, 7, 8, 9};
+  auto with = LaserTrainPredict(data, train, {0, 1}, DictionaryMethod::kGreedy, {});
+  ASSERT_TRUE(with.ok()) << with.status().ToString();
+  EXPECT_EQ((*with)[0].Map(), 0);
+  EXPECT_EQ((*with)[1].Map(), 1);
+  EXPECT_GT((*with)[0].p[0], 0.9);
+  EXPECT_NEAR(Sum((*with)[0]), 1.0, 1e-9);
+  const std::vector<lmvg::Shape> shapes = data.shape;
+  data.shape.clear();
+  auto without = LaserTrainPredict(data, train, {0, 1}, DictionaryMethod::kGreedy, {});
+  ASSERT_TRUE(without.ok());
+  EXPECT_TRUE(IsUniform((*without)[0]));
+  data.shape.assign(shapes.begin(), shapes.end() - 1);
+  auto bad = LaserTrainPredict(data, train, {0}, DictionaryMethod::kGreedy, {});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("9 shapes for 10 LMVGs"), std::string::npos);
+}
+
 // Vision parts: random features; each room's parts also have an exact copy
 // inside the room (distance 0) — the poison a leak would find.
 VisionData RandomVision(int rooms, int images_per_room, int parts_per_image,

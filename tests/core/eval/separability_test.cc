@@ -3,10 +3,12 @@
 
 #include "core/eval/separability.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
 
+#include "core/categorize/shape_model.h"
 #include "core/eval/folds.h"
 
 namespace roomcat::eval {
@@ -130,6 +132,34 @@ TEST(SeparabilityTest, BadInputIsRefusedWithWhatWasWrong) {
   auto leak = NearestNeighbourCrossValidate(FourRooms({0, 1}, {1, 0, 0, 1}), leaky);
   ASSERT_FALSE(leak.ok());
   EXPECT_NE(leak.status().message().find("which it also trains on"), std::string::npos);
+}
+
+TEST(SeparabilityTest, ShapeAloneNeverFitsTheTestRoomsOwnShape) {
+  // Room 0 is the only room of category 2, with a shape (6 m × 0.3 m) far
+  // from category 0's (around 1 m) and category 1's (around 3 m). Honestly
+  // its fold has no category-2 shape, so P(2) = 0; a fold that fitted room
+  // 0's own shape would answer 2 with near certainty.
+  const std::vector<lmvg::Shape> shape = {{6.0, 0.3}, {1.0, 1.0}, {1.1, 0.9}, {0.9, 1.1},
+                                          {3.0, 3.0}, {3.2, 2.8}, {2.8, 3.2}};
+  const std::vector<int> graph_room = {0, 1, 2, 3, 4, 5, 6};
+  const std::vector<CategoryId> label = {2, 0, 0, 0, 1, 1, 1};
+  auto folds = MakeFolds({0, 1, 2, 3, 4, 5, 6});
+  ASSERT_TRUE(folds.ok());
+  auto run = ShapeOnlyCrossValidate(shape, graph_room, label, 3, *folds);
+  ASSERT_TRUE(run.ok()) << run.status().ToString();
+  EXPECT_EQ((*run)[0].p[2], 0.0);
+  EXPECT_EQ((*run)[1].Map(), 0);
+  EXPECT_EQ((*run)[4].Map(), 1);
+  for (const auto& d : *run) EXPECT_NEAR(d.p[0] + d.p[1] + d.p[2], 1.0, 1e-9);
+  // The check can fail: a model fitted with room 0's own shape answers 2.
+  auto leaky = categorize::ShapeModel::Fit(shape, label, 3);
+  ASSERT_TRUE(leaky.ok());
+  auto ll = leaky->LogLikelihood(shape[0]);
+  ASSERT_TRUE(ll.ok());
+  EXPECT_GT((*ll)[2], std::max((*ll)[0], (*ll)[1]) + 5);
+  auto bad = ShapeOnlyCrossValidate({{1, 1}}, graph_room, label, 3, *folds);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("1 shapes for 7 graphs"), std::string::npos);
 }
 
 }  // namespace

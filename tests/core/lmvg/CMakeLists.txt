@@ -6,7 +6,7 @@ if(NOT TARGET roomcat_testing_lmvg)
 endif()
 
 roomcat_add_test(roomcat_core_lmvg_test
-  SOURCES lmvg_hash_test.cc lmvg_proto_test.cc
+  SOURCES lmvg_hash_test.cc lmvg_proto_test.cc shape_test.cc
   DEPS roomcat_core_lmvg roomcat_testing_lmvg)
 
 roomcat_add_test(lmvg_builder_test SOURCES builder_test.cc DEPS roomcat_core_lmvg)
