@@ -136,7 +136,9 @@ int RunTrain(const std::vector<std::string>& args) {
     if (!out) return Fail(Status(StatusCode::kInternal, "cannot write " + out_path));
   }
   std::cout << "trained on " << report.rooms << " rooms: " << report.lmvgs << " LMVGs -> "
-            << report.laser_exemplars << " laser exemplars; " << report.vision_parts
+            << report.laser_exemplars << " laser exemplars (temperature "
+            << report.laser_temperature_mean << " mean vote, " << report.laser_temperature_best
+            << " best vote); " << report.vision_parts
             << " parts of " << report.images << " images -> " << report.vision_exemplars
             << " vision exemplars (temperature " << report.temperature << ")\n"
             << "wrote " << out_path << " (" << bytes.size() << " bytes)\n";

@@ -1,6 +1,8 @@
 #include "core/categorize/model.h"
 
 #include <algorithm>
+#include <cmath>
+#include <utility>
 
 #include "core/common/options.h"
 
@@ -67,6 +69,16 @@ Result<RoomModel> ModelFromProto(const v1::Dictionary& d) {
   }
   m.feature_extractor = d.feature_extractor();
   m.laser_weight = d.laser_weight();
+  for (const auto& [name, value] :
+       {std::pair{"laser_temperature_mean_vote", d.laser_temperature_mean_vote()},
+        std::pair{"laser_temperature_best_vote", d.laser_temperature_best_vote()}}) {
+    if (!(value >= 0) || !std::isfinite(value)) {
+      return InvalidArgumentError(std::string("dictionary has ") + name + " = " +
+                                  std::to_string(value) + "; it must be finite and ≥ 0");
+    }
+  }
+  m.laser_temperature_mean = d.laser_temperature_mean_vote();
+  m.laser_temperature_best = d.laser_temperature_best_vote();
   m.training_sessions.assign(d.training_sessions().begin(), d.training_sessions().end());
   std::sort(m.training_sessions.begin(), m.training_sessions.end());
   m.training_sessions.erase(std::unique(m.training_sessions.begin(), m.training_sessions.end()),
@@ -98,6 +110,8 @@ v1::Dictionary ModelToProto(const RoomModel& m) {
   d.set_vision_temperature(m.vision.temperature);
   d.set_feature_extractor(m.feature_extractor);
   d.set_laser_weight(m.laser_weight);
+  d.set_laser_temperature_mean_vote(m.laser_temperature_mean);
+  d.set_laser_temperature_best_vote(m.laser_temperature_best);
   for (const std::string& id : m.training_sessions) d.add_training_sessions(id);
   return d;
 }
@@ -116,6 +130,14 @@ Result<std::shared_ptr<const ModelRuntime>> ModelRuntime::Create(
       std::shared_ptr<const matching::GraphMatcher>(std::move(matcher)), options.batch, pool);
   for (const auto& g : rt->model_->laser_exemplars) {
     rt->hashed_exemplars_.push_back(matching::Hashed(g));
+  }
+  if (options.laser_temperature && rt->model_->has_laser() &&
+      !(rt->model_->laser_temperature(options.laser_vote) > 0)) {
+    return FailedPreconditionError(
+        std::string("the laser temperature is on, but the dictionary has no τ for the ") +
+        LaserVoteName(options.laser_vote) +
+        " vote (it was trained before laser τ was calibrated): retrain it, or turn "
+        "laser.temperature off");
   }
   if (rt->model_->has_vision()) {
     RC_ASSIGN_OR_RETURN(auto extractor, vision::CreateFeatureExtractor(options.features));
@@ -149,6 +171,13 @@ Result<Distribution> ModelRuntime::LaserVote(const lmvg::Graph& graph) const {
   std::vector<std::vector<double>> by_category(k);
   for (std::size_t i = 0; i < psi.size(); ++i) {
     by_category[model_->laser_categories[i]].push_back(psi[i]);
+  }
+  if (options_.laser_temperature) {
+    std::vector<double> mu(k, -INFINITY);  // a category without exemplar: P = 0
+    for (int c = 0; c < k; ++c) {
+      if (!by_category[c].empty()) mu[c] = LaserCategoryScore(by_category[c], options_.laser_vote);
+    }
+    return Softmax(mu, model_->laser_temperature(options_.laser_vote));
   }
   return LaserPartDistribution(by_category, options_.laser_vote);
 }

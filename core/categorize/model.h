@@ -34,11 +34,18 @@ struct RoomModel {
   vision::VisionDictionary vision;           // empty exemplars: no vision modality
   std::string feature_extractor;             // FeatureExtractor::name() the features came from
   double laser_weight = 0.88;                // w of eq. (9), paper §7.3.3
+  // softmax(μ/τ) temperatures of the two laser vote rules, calibrated at
+  // training (0: not calibrated). Used only with RuntimeOptions::laser_temperature.
+  double laser_temperature_mean = 0;
+  double laser_temperature_best = 0;
   // Session ids of the rooms learned from (sorted, unique): what an
   // incremental retrain has already seen.
   std::vector<std::string> training_sessions;
 
   bool has_laser() const { return !laser_exemplars.empty(); }
+  double laser_temperature(LaserVote vote) const {
+    return vote == LaserVote::kBest ? laser_temperature_best : laser_temperature_mean;
+  }
   bool has_vision() const;
 };
 
@@ -55,6 +62,10 @@ struct RuntimeOptions {
   // μ_i of eq. (8): the paper's mean ψ to category i's exemplars, or the best
   // one (more balanced across categories in tests/eval/RESULTS.md).
   LaserVote laser_vote = LaserVote::kMean;
+  // P = softmax(μ/τ) with the dictionary's τ for `laser_vote`, instead of
+  // eq. (8)'s μ_i / Σ μ_j: laser votes with a confidence learned the way
+  // vision's is (tests/eval/RESULTS.md, "--laser-temperature"). Off = paper.
+  bool laser_temperature = false;
   Status Validate() const;
 };
 
@@ -74,7 +85,9 @@ class ModelRuntime {
 
   // The LMVGs of a session's scans, one per short tour.
   Result<std::vector<laser::TourLmvg>> Lmvgs(const sensor::RoomSession& session) const;
-  // Eq. (8) for one LMVG: ψ to every exemplar, averaged per category.
+  // Eq. (8) for one LMVG: ψ to every exemplar, averaged per category (or the
+  // best of them, RuntimeOptions::laser_vote), then μ_i / Σ μ_j or, with
+  // RuntimeOptions::laser_temperature, softmax(μ/τ).
   Result<Distribution> LaserVote(const lmvg::Graph& graph) const;
   // Per-image soft vote of its parts (SPEC §10). Unavailable without a vision
   // dictionary.

@@ -1,6 +1,7 @@
 #include "core/categorize/trainer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <mutex>
 #include <string_view>
@@ -84,6 +85,7 @@ namespace {
 struct LabelledGraphs {
   std::vector<lmvg::Graph> graphs;
   std::vector<CategoryId> labels;
+  std::vector<int> room;  // per graph: its index in the training rooms
 };
 
 struct LabelledParts {
@@ -166,6 +168,7 @@ Result<LabelledGraphs> BuildLmvgs(const std::vector<TrainingRoom>& rooms,
     for (auto& g : room_graphs[r]) {
       out.graphs.push_back(std::move(g));
       out.labels.push_back(rooms[r].category);
+      out.room.push_back(static_cast<int>(r));
     }
   }
   return out;
@@ -190,6 +193,58 @@ Result<std::unique_ptr<learning::FunctionAffinityProvider>> LaserAffinities(
         return batch->Psi((*hashed)[a], (*hashed)[b]);
       },
       {}, pool);
+}
+
+// The laser τ of both vote rules: every LMVG in `scored` (element ids of
+// `psi`, with `scored_room`) gets μ per category over the exemplars (element
+// ids in `exemplars`, category and room alongside; room -1 = none of these
+// rooms) that do not come from its own room, so its own copy cannot make τ
+// look perfect; τ maximizes the likelihood of the true categories.
+struct LaserTemperatures {
+  double mean = 0, best = 0;
+};
+Result<LaserTemperatures> CalibrateLaser(learning::AffinityProvider& psi,
+                                         const std::vector<learning::ElementId>& scored,
+                                         const std::vector<CategoryId>& scored_label,
+                                         const std::vector<int>& scored_room,
+                                         const learning::CategoryMembers& exemplars,
+                                         const std::function<int(learning::ElementId)>& room_of,
+                                         int k, const Run& run) {
+  std::vector<learning::ElementId> ids;
+  std::vector<CategoryId> category;
+  std::vector<int> room;
+  for (int c = 0; c < exemplars.num_categories(); ++c) {
+    for (learning::ElementId id : exemplars.members[c]) {
+      ids.push_back(id);
+      category.push_back(c);
+      room.push_back(room_of(id));
+    }
+  }
+  const int n = static_cast<int>(scored.size());
+  Eigen::MatrixXf mu_mean(n, k), mu_best(n, k);
+  std::vector<double> row(ids.size());
+  std::vector<std::vector<double>> by_category(k);
+  for (int i = 0; i < n; ++i) {
+    if (run.Stop()) return Cancelled();
+    RC_RETURN_IF_ERROR(psi.Affinities(scored[i], ids, row));
+    for (auto& v : by_category) v.clear();
+    for (std::size_t e = 0; e < ids.size(); ++e) {
+      if (room[e] < 0 || room[e] != scored_room[i]) by_category[category[e]].push_back(row[e]);
+    }
+    for (int c = 0; c < k; ++c) {
+      const bool none = by_category[c].empty();
+      mu_mean(i, c) = none ? -INFINITY
+                           : static_cast<float>(LaserCategoryScore(by_category[c], LaserVote::kMean));
+      mu_best(i, c) = none ? -INFINITY
+                           : static_cast<float>(LaserCategoryScore(by_category[c], LaserVote::kBest));
+    }
+  }
+  LaserTemperatures t;
+  RC_ASSIGN_OR_RETURN(auto mean, vision::CalibrateTemperature(mu_mean, scored_label));
+  RC_ASSIGN_OR_RETURN(auto best, vision::CalibrateTemperature(mu_best, scored_label));
+  t.mean = mean.temperature;
+  t.best = best.temperature;
+  return t;
 }
 
 // Step 4: per image, the features of its filtered regions (at most
@@ -356,6 +411,16 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
       }
     }
     rep.laser_exemplars = static_cast<int>(model.laser_exemplars.size());
+    run.Tell("laser temperature", 0.55);
+    std::vector<learning::ElementId> all(laser.graphs.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<learning::ElementId>(i);
+    RC_ASSIGN_OR_RETURN(
+        LaserTemperatures t,
+        CalibrateLaser(*psi, all, laser.labels, laser.room, exemplars,
+                       [&](learning::ElementId id) { return laser.room[id]; }, categories.size(),
+                       run));
+    model.laser_temperature_mean = t.mean;
+    model.laser_temperature_best = t.best;
   }
   if (run.Stop()) return Cancelled();
 
@@ -382,16 +447,19 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
     model.vision.sources.clear();  // only needed for calibration
     rep.temperature = model.vision.temperature;
   }
+  rep.laser_temperature_mean = model.laser_temperature_mean;
+  rep.laser_temperature_best = model.laser_temperature_best;
   run.Tell("done", 1.0);
   if (!model.has_laser() && !model.has_vision()) {
     return FailedPreconditionError(
         "training produced no dictionary: every category needs at least one LMVG (tours of "
         "enough scans) or one image");
   }
-  log->info("trained: {} rooms, {} LMVGs → {} laser exemplars, {} parts of {} images → {} "
-            "vision exemplars (τ = {:.4g})",
-            rep.rooms, rep.lmvgs, rep.laser_exemplars, rep.vision_parts, rep.images,
-            rep.vision_exemplars, rep.temperature);
+  log->info("trained: {} rooms, {} LMVGs → {} laser exemplars (τ mean vote {:.4g}, best vote "
+            "{:.4g}), {} parts of {} images → {} vision exemplars (τ = {:.4g})",
+            rep.rooms, rep.lmvgs, rep.laser_exemplars, rep.laser_temperature_mean,
+            rep.laser_temperature_best, rep.vision_parts, rep.images, rep.vision_exemplars,
+            rep.temperature);
   return model;
 }
 
@@ -480,6 +548,10 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
   }
   {
     const int p = static_cast<int>(current.laser_exemplars.size());
+    // New LMVGs of some categories only would pull τ toward whatever favours
+    // those categories: the current τ stays unless every category has some.
+    LaserTemperatures laser_temperature{current.laser_temperature_mean,
+                                        current.laser_temperature_best};
     const learning::CategoryMembers seed = MembersOf(current.laser_categories, categories);
     const learning::CategoryMembers batch = MembersOf(laser.labels, categories, p);
     std::vector<const lmvg::Graph*> ptrs;
@@ -496,6 +568,19 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
                                              OnlineOptions(batching, options.max_laser_exemplars),
                                              categories, pool, "laser", "max_laser_exemplars",
                                              &rep.laser_compression_epochs));
+      if (EveryCategoryHas(batch) && EveryCategoryHas(stacked)) {
+        // τ on the new LMVGs (the old ones are not kept), own room excluded;
+        // the current exemplars come from other rooms.
+        std::vector<learning::ElementId> scored;
+        for (std::size_t i = 0; i < laser.graphs.size(); ++i)
+          scored.push_back(static_cast<learning::ElementId>(p + i));
+        RC_ASSIGN_OR_RETURN(
+            LaserTemperatures t,
+            CalibrateLaser(*psi, scored, laser.labels, laser.room, stacked,
+                           [&](learning::ElementId id) { return id < p ? -1 : laser.room[id - p]; },
+                           categories.size(), run));
+        laser_temperature = t;
+      }
     }
     if (run.Stop()) return Cancelled();
     if (EveryCategoryHas(stacked)) {
@@ -505,6 +590,8 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
           model.laser_categories.push_back(c);
         }
       }
+      model.laser_temperature_mean = laser_temperature.mean;
+      model.laser_temperature_best = laser_temperature.best;
     } else if (stacked.total() > 0) {
       log->warn("some categories still have no LMVG: the model has no laser modality");
     }
@@ -576,6 +663,8 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
       log->warn("some categories still have no image: the model has no vision modality");
     }
   }
+  rep.laser_temperature_mean = model.laser_temperature_mean;
+  rep.laser_temperature_best = model.laser_temperature_best;
   run.Tell("done", 1.0);
   if (!model.has_laser() && !model.has_vision()) {
     return FailedPreconditionError("incremental training produced no dictionary");

@@ -52,7 +52,9 @@ struct TrainingReport {
   int images = 0;
   int vision_parts = 0;
   int vision_exemplars = 0;
-  double temperature = 0;
+  double temperature = 0;  // vision τ
+  double laser_temperature_mean = 0;  // laser τ of the mean / best vote
+  double laser_temperature_best = 0;
   std::vector<int> lmvgs_per_category;
   // UpdateModel: `rooms`, `lmvgs`, `images` and `vision_parts` count the new
   // rooms only; the exemplar counts are the whole updated dictionary.

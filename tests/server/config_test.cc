@@ -93,6 +93,14 @@ TEST(ConfigTest, TheLaserVoteIsTheMeanUnlessBestIsAskedFor) {
   auto best = ParseServerOptions("laser { vote: \"best\" }");
   ASSERT_TRUE(best.ok()) << best.status().ToString();
   EXPECT_EQ(RuntimeOptionsFrom(*best).laser_vote, categorize::LaserVote::kBest);
+  EXPECT_FALSE(by_default->laser().temperature()) << "eq. (8) without τ is the default";
+  EXPECT_FALSE(RuntimeOptionsFrom(*by_default).laser_temperature);
+  auto tempered = ParseServerOptions("laser { vote: \"best\" temperature: true }");
+  ASSERT_TRUE(tempered.ok()) << tempered.status().ToString();
+  EXPECT_TRUE(RuntimeOptionsFrom(*tempered).laser_temperature);
+  auto bad = ParseServerOptions("laser { temperature: 3 }");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("temperature"), std::string::npos) << bad.status().message();
 }
 
 // The `NAME.conf: |` block scalars of a Kubernetes ConfigMap, dedented.

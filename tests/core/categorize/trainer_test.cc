@@ -170,8 +170,10 @@ TEST_F(TrainerTest, UpdateOfOneCategoryKeepsTheOthersExemplars) {
       EXPECT_EQ(updated->vision.exemplars[c], first->vision.exemplars[c]);
     }
   }
-  // One category's parts cannot calibrate τ for all six: it is kept.
+  // One category's parts (or LMVGs) cannot calibrate τ for all six: it is kept.
   EXPECT_EQ(updated->vision.temperature, first->vision.temperature);
+  EXPECT_EQ(updated->laser_temperature_mean, first->laser_temperature_mean);
+  EXPECT_EQ(updated->laser_temperature_best, first->laser_temperature_best);
 }
 
 TEST_F(TrainerTest, UpdateRefusesWhatHasNoIncrementalForm) {
@@ -205,6 +207,84 @@ TEST_F(TrainerTest, ACancelledUpdateStopsWithCancelled) {
   auto r = UpdateModel(*first, Rooms([](std::size_t i) { return i % 2 == 1; }), Options(), &pool,
                        nullptr, nullptr, [&] { return ++polls > 2; });
   EXPECT_EQ(r.status().code(), StatusCode::kCancelled) << r.status().ToString();
+}
+
+TEST_F(TrainerTest, TheLaserTemperatureIsLearnedStoredAndUsedWhenAskedFor) {
+  ThreadPool pool({.num_threads = 2});
+  TrainingReport report;
+  auto model = TrainModel(Rooms([](std::size_t) { return true; }), CategorySet::Default(),
+                          Options(), &pool, nullptr, &report);
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  ASSERT_TRUE(model->has_laser());
+  EXPECT_GT(model->laser_temperature_mean, 0);
+  EXPECT_GT(model->laser_temperature_best, 0);
+  EXPECT_EQ(report.laser_temperature_best, model->laser_temperature_best);
+  // Stored with the dictionary; a negative τ in a stored one is refused.
+  v1::Dictionary proto = ModelToProto(*model);
+  auto back = ModelFromProto(proto);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->laser_temperature_mean, model->laser_temperature_mean);
+  EXPECT_EQ(back->laser_temperature_best, model->laser_temperature_best);
+  proto.set_laser_temperature_best_vote(-1);
+  auto negative = ModelFromProto(proto);
+  ASSERT_FALSE(negative.ok());
+  EXPECT_NE(negative.status().message().find("laser_temperature_best_vote"), std::string::npos);
+
+  auto shared = std::make_shared<const RoomModel>(std::move(*model));
+  RuntimeOptions plain = Options().runtime;
+  plain.laser_vote = LaserVote::kBest;
+  RuntimeOptions tempered = plain;
+  tempered.laser_temperature = true;
+  auto plain_rt = ModelRuntime::Create(shared, plain, &pool);
+  auto tempered_rt = ModelRuntime::Create(shared, tempered, &pool);
+  ASSERT_TRUE(plain_rt.ok() && tempered_rt.ok());
+  auto lmvgs = (*plain_rt)->Lmvgs((*rooms_)[0].session);
+  ASSERT_TRUE(lmvgs.ok() && !lmvgs->empty());
+  const lmvg::Graph& g = lmvgs->front().graph;
+  auto matcher = matching::MakeFastMatcher(plain.matching);
+  ASSERT_TRUE(matcher.ok());
+  std::vector<std::vector<double>> psi(shared->categories.size());
+  for (std::size_t e = 0; e < shared->laser_exemplars.size(); ++e) {
+    auto m = (*matcher)->Match(g, shared->laser_exemplars[e]);
+    ASSERT_TRUE(m.ok());
+    psi[shared->laser_categories[e]].push_back(m->psi);
+  }
+  std::vector<double> mu;
+  for (const auto& v : psi) mu.push_back(LaserCategoryScore(v, LaserVote::kBest));
+  auto expected = Softmax(mu, shared->laser_temperature_best);
+  auto got = (*tempered_rt)->LaserVote(g);
+  auto eq8 = (*plain_rt)->LaserVote(g);
+  ASSERT_TRUE(expected.ok() && got.ok() && eq8.ok());
+  double differ = 0;
+  for (int c = 0; c < got->size(); ++c) {
+    EXPECT_NEAR(got->p[c], expected->p[c], 1e-9) << "category " << c;
+    differ = std::max(differ, std::abs(got->p[c] - eq8->p[c]));
+  }
+  EXPECT_GT(differ, 1e-3) << "softmax(μ/τ) should not be eq. (8)'s normalisation";
+
+  // A dictionary without a laser τ (trained before it was calibrated) is
+  // refused with the temperature on, and still runs with it off.
+  RoomModel old = *shared;
+  old.laser_temperature_best = 0;
+  auto old_shared = std::make_shared<const RoomModel>(std::move(old));
+  auto refused = ModelRuntime::Create(old_shared, tempered, &pool);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(refused.status().message().find("no τ for the best vote"), std::string::npos)
+      << refused.status().message();
+  EXPECT_TRUE(ModelRuntime::Create(old_shared, plain, &pool).ok());
+}
+
+TEST_F(TrainerTest, AnUpdateWithEveryCategoryRecalibratesTheLaserTemperature) {
+  ThreadPool pool({.num_threads = 2});
+  auto first = TrainModel(Rooms([](std::size_t i) { return i % 2 == 0; }), CategorySet::Default(),
+                          Options(), &pool);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  auto all = UpdateModel(*first, Rooms([](std::size_t i) { return i % 2 == 1; }), Options(), &pool);
+  ASSERT_TRUE(all.ok()) << all.status().ToString();
+  EXPECT_GT(all->laser_temperature_mean, 0);
+  EXPECT_NE(all->laser_temperature_mean, first->laser_temperature_mean)
+      << "new rooms of every category: τ is recalibrated on them";
 }
 
 }  // namespace
