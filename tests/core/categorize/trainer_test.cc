@@ -64,6 +64,19 @@ std::multiset<std::string> SerializedLaserExemplars(const RoomModel& m) {
   return out;
 }
 
+// ψ of `g` to each of the model's laser exemplars, grouped by category (what
+// the runtime's vote starts from), computed with a matcher of its own.
+Result<std::vector<std::vector<double>>> PsiByCategory(const RoomModel& model, const lmvg::Graph& g,
+                                                       const matching::MatchingOptions& options) {
+  RC_ASSIGN_OR_RETURN(auto matcher, matching::MakeFastMatcher(options));
+  std::vector<std::vector<double>> psi(model.categories.size());
+  for (std::size_t e = 0; e < model.laser_exemplars.size(); ++e) {
+    RC_ASSIGN_OR_RETURN(matching::MatchResult m, matcher->Match(g, model.laser_exemplars[e]));
+    psi[model.laser_categories[e]].push_back(m.psi);
+  }
+  return psi;
+}
+
 TEST_F(TrainerTest, UpdateStacksTheNewRoomsOntoTheCurrentExemplars) {
   ThreadPool pool({.num_threads = 2});
   // Rooms are sorted by category: even indices hold one room per category.
@@ -241,16 +254,10 @@ TEST_F(TrainerTest, TheLaserTemperatureIsLearnedStoredAndUsedWhenAskedFor) {
   auto lmvgs = (*plain_rt)->Lmvgs((*rooms_)[0].session);
   ASSERT_TRUE(lmvgs.ok() && !lmvgs->empty());
   const lmvg::Graph& g = lmvgs->front().graph;
-  auto matcher = matching::MakeFastMatcher(plain.matching);
-  ASSERT_TRUE(matcher.ok());
-  std::vector<std::vector<double>> psi(shared->categories.size());
-  for (std::size_t e = 0; e < shared->laser_exemplars.size(); ++e) {
-    auto m = (*matcher)->Match(g, shared->laser_exemplars[e]);
-    ASSERT_TRUE(m.ok());
-    psi[shared->laser_categories[e]].push_back(m->psi);
-  }
+  auto psi = PsiByCategory(*shared, g, plain.matching);
+  ASSERT_TRUE(psi.ok()) << psi.status().ToString();
   std::vector<double> mu;
-  for (const auto& v : psi) mu.push_back(LaserCategoryScore(v, LaserVote::kBest));
+  for (const auto& v : *psi) mu.push_back(LaserCategoryScore(v, LaserVote::kBest));
   auto expected = Softmax(mu, shared->laser_temperature_best);
   auto got = (*tempered_rt)->LaserVote(g);
   auto eq8 = (*plain_rt)->LaserVote(g);
@@ -313,22 +320,16 @@ TEST_F(TrainerTest, TheRuntimeVotesWithTheConfiguredLaserRule) {
   ASSERT_TRUE(lmvgs.ok() && !lmvgs->empty());
   const lmvg::Graph& g = lmvgs->front().graph;
 
-  auto matcher = matching::MakeFastMatcher(mean_options.matching);
-  ASSERT_TRUE(matcher.ok());
-  std::vector<std::vector<double>> psi(shared->categories.size());
-  for (std::size_t e = 0; e < shared->laser_exemplars.size(); ++e) {
-    auto m = (*matcher)->Match(g, shared->laser_exemplars[e]);
-    ASSERT_TRUE(m.ok());
-    psi[shared->laser_categories[e]].push_back(m->psi);
-  }
-  auto mean = LaserPartDistribution(psi, LaserVote::kMean);
-  auto best = LaserPartDistribution(psi, LaserVote::kBest);
+  auto psi = PsiByCategory(*shared, g, mean_options.matching);
+  ASSERT_TRUE(psi.ok()) << psi.status().ToString();
+  auto mean = LaserPartDistribution(*psi, LaserVote::kMean);
+  auto best = LaserPartDistribution(*psi, LaserVote::kBest);
   ASSERT_TRUE(mean.ok() && best.ok());
   double differ = 0;
   for (int c = 0; c < mean->size(); ++c) differ = std::max(differ, std::abs(mean->p[c] - best->p[c]));
   ASSERT_GT(differ, 1e-6) << "this LMVG cannot tell the two rules apart";
   for (LaserVote vote : {LaserVote::kMean, LaserVote::kBest}) {
-    auto expected = LaserPartDistribution(psi, vote);
+    auto expected = LaserPartDistribution(*psi, vote);
     auto got = (vote == LaserVote::kMean ? *mean_rt : *best_rt)->LaserVote(g);
     ASSERT_TRUE(expected.ok() && got.ok()) << LaserVoteName(vote);
     ASSERT_EQ(got->size(), expected->size());
