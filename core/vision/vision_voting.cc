@@ -13,13 +13,31 @@ namespace {
 
 constexpr float kNegInf = -std::numeric_limits<float>::infinity();
 
-// Mean negative log-likelihood of `labels` under softmax(rows / tau).
+// Mean negative log-likelihood of `labels` under softmax(rows / tau), each
+// term -log max(p, 1e-300) as TemperatureSoftmax's p would give, but as a
+// log-sum-exp with no allocation: the calibration's grid and golden-section
+// search evaluate it ~100 times per fit, and the evaluation fits per fold.
 double MeanNll(const Eigen::MatrixXf& rows,
                const std::vector<CategoryId>& labels, double tau) {
+  const double cap = -std::log(1e-300);
   double total = 0;
   for (Eigen::Index i = 0; i < rows.rows(); ++i) {
-    const std::vector<double> p = TemperatureSoftmax(rows.row(i), tau);
-    total -= std::log(std::max(p[labels[i]], 1e-300));
+    const float m = rows.row(i).maxCoeff();
+    if (!std::isfinite(m)) {  // uniform, as TemperatureSoftmax
+      total += std::log(static_cast<double>(rows.cols()));
+      continue;
+    }
+    const float own = rows(i, labels[i]);
+    if (!std::isfinite(own)) {  // p = 0
+      total += cap;
+      continue;
+    }
+    double sum = 0;
+    for (Eigen::Index c = 0; c < rows.cols(); ++c) {
+      const float a = rows(i, c);
+      if (std::isfinite(a)) sum += std::exp((static_cast<double>(a) - m) / tau);
+    }
+    total += std::min(cap, std::log(sum) - (static_cast<double>(own) - m) / tau);
   }
   return total / static_cast<double>(rows.rows());
 }
