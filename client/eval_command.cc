@@ -402,9 +402,11 @@ Result<eval::Measures> Report(const std::vector<Distribution>& rooms,
   RC_ASSIGN_OR_RETURN(eval::ConfusionMatrix m,
                       eval::Confusion(rooms, labels, categories.size()));
   RC_ASSIGN_OR_RETURN(eval::Measures ms, eval::ComputeMeasures(m));
+  RC_ASSIGN_OR_RETURN(eval::MeasuresInterval ci, eval::BootstrapMeasures(m));
   *md << "**" << title << "** ([svg](" << svg.filename().string() << "))\n\n"
       << eval::ConfusionMarkdown(m, categories) << "\n"
-      << eval::MeasuresLine(ms) << "\n\n";
+      << eval::MeasuresLine(ms) << "\n\n"
+      << eval::IntervalLine(ci) << "\n\n";
   RC_RETURN_IF_ERROR(
       eval::WriteTextFile(svg, eval::ConfusionSvg(m, categories, title)));
   return ms;

@@ -1,6 +1,9 @@
 #include "core/eval/metrics.h"
 
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <string>
 
 namespace roomcat::eval {
 
@@ -90,6 +93,59 @@ Result<Measures> ComputeMeasures(const ConfusionMatrix& m) {
   }
   RC_ASSIGN_OR_RETURN(Measures out, MeasuresFromDiagonal(diagonal));
   out.acc = 100.0 * m.correct() / m.total();
+  return out;
+}
+
+Result<MeasuresInterval> BootstrapMeasures(const ConfusionMatrix& m, int resamples,
+                                           uint64_t seed, double level) {
+  if (resamples < 1) {
+    return InvalidArgumentError("bootstrap needs ≥ 1 resample, got " + std::to_string(resamples));
+  }
+  if (!(level > 0 && level < 1)) {
+    return InvalidArgumentError("bootstrap level must lie in (0, 1), got " + std::to_string(level));
+  }
+  if (m.total() == 0) return InvalidArgumentError("bootstrap of a confusion matrix with no sample");
+  const int k = m.num_categories();
+  // Each row's outcomes, one entry per test room: the predicted category, or
+  // -1 for no answer.
+  std::vector<std::vector<CategoryId>> outcomes(k);
+  for (int t = 0; t < k; ++t) {
+    for (int p = 0; p < k; ++p) outcomes[t].insert(outcomes[t].end(), m.count(t, p), p);
+    outcomes[t].insert(outcomes[t].end(), m.no_answer(t), -1);
+  }
+  std::mt19937_64 rng(seed);
+  std::vector<double> msr, acc, sd;
+  for (int b = 0; b < resamples; ++b) {
+    ConfusionMatrix r(k);
+    for (int t = 0; t < k; ++t) {
+      const auto& row = outcomes[t];
+      if (row.empty()) continue;
+      std::uniform_int_distribution<size_t> pick(0, row.size() - 1);
+      for (size_t i = 0; i < row.size(); ++i) RC_RETURN_IF_ERROR(r.Add(t, row[pick(rng)]));
+    }
+    RC_ASSIGN_OR_RETURN(Measures x, ComputeMeasures(r));
+    msr.push_back(x.msr);
+    acc.push_back(x.acc);
+    sd.push_back(x.std);
+  }
+  // The quantile q of the sorted resamples (nearest rank).
+  auto quantile = [&](std::vector<double>& v, double q) {
+    std::sort(v.begin(), v.end());
+    const double pos = q * static_cast<double>(v.size() - 1);
+    return v[static_cast<size_t>(std::lround(pos))];
+  };
+  MeasuresInterval out;
+  out.level = level;
+  out.resamples = resamples;
+  const double lo = (1 - level) / 2, hi = (1 + level) / 2;
+  out.lo.msr = quantile(msr, lo);
+  out.hi.msr = quantile(msr, hi);
+  out.lo.acc = quantile(acc, lo);
+  out.hi.acc = quantile(acc, hi);
+  out.lo.std = quantile(sd, lo);
+  out.hi.std = quantile(sd, hi);
+  RC_ASSIGN_OR_RETURN(Measures point, ComputeMeasures(m));
+  out.lo.rows = out.hi.rows = point.rows;
   return out;
 }
 

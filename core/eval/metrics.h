@@ -11,6 +11,7 @@
 // Categories with no test room have no row; they are left out of Msr/Std
 // (and reported as such) rather than counted as 0 %.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -56,6 +57,20 @@ struct Measures {
 Result<Measures> MeasuresFromDiagonal(const std::vector<double>& diagonal);
 // All three from a matrix; INVALID_ARGUMENT when it holds no sample.
 Result<Measures> ComputeMeasures(const ConfusionMatrix& m);
+
+// How much the measures move with the draw of test rooms: a stratified
+// bootstrap that resamples each category's test rooms with replacement (so
+// every category keeps its number of rooms, as a dataset preset fixes them)
+// and takes the percentile interval of each measure. With six corridors, one
+// room is 16.7 points of that row; this says whether a target a point away
+// is within the noise. Deterministic under `seed`.
+struct MeasuresInterval {
+  double level = 0.95;
+  int resamples = 0;
+  Measures lo, hi;  // per measure, the (1-level)/2 and (1+level)/2 quantiles
+};
+Result<MeasuresInterval> BootstrapMeasures(const ConfusionMatrix& m, int resamples = 2000,
+                                           uint64_t seed = 1, double level = 0.95);
 
 }  // namespace roomcat::eval
 

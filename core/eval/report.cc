@@ -1,5 +1,6 @@
 #include "core/eval/report.h"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -41,6 +42,13 @@ std::string ConfusionMarkdown(const ConfusionMatrix& m,
 std::string MeasuresLine(const Measures& m) {
   return "Msr " + Fmt(m.msr) + " %, Acc " + Fmt(m.acc) + " %, Std " +
          Fmt(m.std) + " %";
+}
+
+std::string IntervalLine(const MeasuresInterval& i) {
+  return std::to_string(std::lround(100 * i.level)) + " % interval (" + std::to_string(i.resamples) +
+         " bootstrap resamples of the test rooms within each category): Msr " + Fmt(i.lo.msr) +
+         "–" + Fmt(i.hi.msr) + ", Acc " + Fmt(i.lo.acc) + "–" + Fmt(i.hi.acc) + ", Std " +
+         Fmt(i.lo.std) + "–" + Fmt(i.hi.std);
 }
 
 std::string MeasuresTable(const std::string& first_column,

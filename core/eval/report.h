@@ -18,6 +18,8 @@ std::string ConfusionMarkdown(const ConfusionMatrix& m,
                               const CategorySet& categories);
 // "Msr 61.59 %, Acc 53.66 %, Std 23.50 %".
 std::string MeasuresLine(const Measures& m);
+// "95 % interval (2000 stratified bootstrap resamples of the test rooms): Msr a–b, …".
+std::string IntervalLine(const MeasuresInterval& i);
 
 struct MeasuresRow {
   std::string name;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include "core/eval/plots.h"
 #include "core/eval/report.h"
 
@@ -78,6 +80,60 @@ TEST(MetricsTest, MarkdownAndSvgShowTheRowPercentages) {
   EXPECT_NE(svg.find("<svg"), std::string::npos);
   EXPECT_NE(svg.find(">91.7<"), std::string::npos);
   EXPECT_NE(svg.find("Std 23.50"), std::string::npos);
+}
+
+TEST(MetricsTest, TheBootstrapIntervalHoldsThePointAndIsDeterministic) {
+  const ConfusionMatrix m = PaperMcabe();
+  auto point = ComputeMeasures(m);
+  auto a = BootstrapMeasures(m, 500, 7);
+  auto b = BootstrapMeasures(m, 500, 7);
+  ASSERT_TRUE(point.ok() && a.ok() && b.ok());
+  for (auto [lo, hi, x] : {std::tuple{a->lo.msr, a->hi.msr, point->msr},
+                           std::tuple{a->lo.acc, a->hi.acc, point->acc},
+                           std::tuple{a->lo.std, a->hi.std, point->std}}) {
+    EXPECT_LT(lo, x);
+    EXPECT_GT(hi, x);
+  }
+  // The paper's 123 rooms: Msr is known to a few points, not to 0.01.
+  EXPECT_GT(a->hi.msr - a->lo.msr, 5.0);
+  EXPECT_LT(a->hi.msr - a->lo.msr, 30.0);
+  EXPECT_EQ(a->lo.msr, b->lo.msr);
+  EXPECT_EQ(a->hi.std, b->hi.std);
+  auto other = BootstrapMeasures(m, 500, 8);
+  ASSERT_TRUE(other.ok());
+  EXPECT_TRUE(other->lo.msr != a->lo.msr || other->hi.std != a->hi.std) << "the seed is used";
+  EXPECT_NE(IntervalLine(*a).find("95 % interval (500 bootstrap resamples"), std::string::npos)
+      << IntervalLine(*a);
+}
+
+TEST(MetricsTest, ABootstrapOfAPerfectAnswerHasNoSpread) {
+  ConfusionMatrix m(3);
+  for (int t = 0; t < 3; ++t)
+    for (int n = 0; n < 4; ++n) ASSERT_TRUE(m.Add(t, t).ok());
+  // Category 2's rooms gave no answer: that row stays at 0 in every resample.
+  ConfusionMatrix none(3);
+  for (int t = 0; t < 2; ++t) ASSERT_TRUE(none.Add(t, t).ok());
+  ASSERT_TRUE(none.Add(2, -1).ok());
+  auto perfect = BootstrapMeasures(m, 200);
+  auto missing = BootstrapMeasures(none, 200);
+  ASSERT_TRUE(perfect.ok() && missing.ok());
+  EXPECT_EQ(perfect->lo.msr, 100.0);
+  EXPECT_EQ(perfect->hi.std, 0.0);
+  EXPECT_NEAR(missing->lo.msr, 200.0 / 3, 1e-9);
+  EXPECT_NEAR(missing->hi.msr, 200.0 / 3, 1e-9);
+}
+
+TEST(MetricsTest, BootstrapArgumentsAreChecked) {
+  const ConfusionMatrix m = PaperMcabe();
+  auto zero = BootstrapMeasures(m, 0);
+  ASSERT_FALSE(zero.ok());
+  EXPECT_NE(zero.status().message().find("≥ 1 resample"), std::string::npos);
+  auto level = BootstrapMeasures(m, 10, 1, 1.0);
+  ASSERT_FALSE(level.ok());
+  EXPECT_NE(level.status().message().find("level"), std::string::npos);
+  auto empty = BootstrapMeasures(ConfusionMatrix(6), 10);
+  ASSERT_FALSE(empty.ok());
+  EXPECT_NE(empty.status().message().find("no sample"), std::string::npos);
 }
 
 }  // namespace
