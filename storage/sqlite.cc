@@ -11,8 +11,13 @@ namespace {
 
 void SqliteLogCallback(void*, int code, const char* message) {
   // SQLITE_NOTICE / WARNING are informational (e.g. WAL recovery).
+  // SQLITE_SCHEMA is logged when a prepared statement meets a schema that
+  // another connection (or a migration) changed; sqlite3_step re-prepares
+  // it and retries by itself, so the caller never sees it: debug only.
   const int primary = code & 0xff;
-  if (primary == SQLITE_NOTICE || primary == SQLITE_WARNING) {
+  if (primary == SQLITE_SCHEMA) {
+    Logger("storage")->debug("sqlite ({}): {} (re-prepared)", code, message);
+  } else if (primary == SQLITE_NOTICE || primary == SQLITE_WARNING) {
     Logger("storage")->info("sqlite ({}): {}", code, message);
   } else {
     Logger("storage")->warn("sqlite ({}): {}", code, message);
