@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <map>
+#include <mutex>
+#include <random>
 #include <set>
+#include <string>
 
 namespace roomcat::eval {
 
@@ -70,6 +73,41 @@ Result<std::vector<Fold>> MakeFolds(const std::vector<int>& group_of_room) {
 std::vector<Fold> InnerFolds(const std::vector<int>& rooms,
                              const std::vector<int>& group_of_room) {
   return FoldsOver(rooms, group_of_room);
+}
+
+Result<int64_t> ForEachOuterFold(
+    const std::vector<Fold>& folds, const std::vector<int>& group_of_room,
+    int max_inner_folds, uint64_t seed, ThreadPool* pool,
+    const std::function<Status(size_t, const Fold&, const std::vector<Fold>&)>& body,
+    const std::function<void(int, int)>& progress) {
+  if (max_inner_folds < 0) {
+    return InvalidArgumentError("max_inner_folds must be ≥ 0, got " +
+                                std::to_string(max_inner_folds));
+  }
+  std::vector<Status> status(folds.size());
+  std::vector<int64_t> inner_run(folds.size(), 0);
+  std::mutex mutex;
+  int done = 0;
+  ParallelFor(pool, folds.size(), [&](size_t f) {
+    const Fold& outer = folds[f];
+    std::vector<Fold> inner = InnerFolds(outer.train, group_of_room);
+    if (max_inner_folds > 0 && static_cast<int>(inner.size()) > max_inner_folds) {
+      std::mt19937_64 rng(seed * 1000003ull + static_cast<uint64_t>(outer.group));
+      std::shuffle(inner.begin(), inner.end(), rng);
+      inner.resize(max_inner_folds);
+    }
+    if (Status s = body(f, outer, inner); !s.ok()) {
+      status[f] = s.WithContext("outer fold " + std::to_string(f));
+      return;
+    }
+    inner_run[f] = static_cast<int64_t>(inner.size());
+    std::lock_guard<std::mutex> lock(mutex);
+    if (progress) progress(++done, static_cast<int>(folds.size()));
+  });
+  for (const Status& s : status) RC_RETURN_IF_ERROR(s);
+  int64_t total = 0;
+  for (int64_t n : inner_run) total += n;
+  return total;
 }
 
 }  // namespace roomcat::eval

@@ -6,11 +6,14 @@
 // share walls, door styles and the simulation's plan scale, so the stricter
 // figure holds a whole flat out).
 
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "core/common/status.h"
+#include "core/common/thread_pool.h"
 
 namespace roomcat::eval {
 
@@ -38,6 +41,18 @@ Result<std::vector<Fold>> MakeFolds(const std::vector<int>& group_of_room);
 // time among the groups present: the inner cross-validation of SPEC §10.
 std::vector<Fold> InnerFolds(const std::vector<int>& rooms,
                              const std::vector<int>& group_of_room);
+
+// The nested cross-validation scaffold shared by every inner-CV choice (the
+// fusion weight, the laser variant): outer folds in parallel on `pool`, each
+// handed its inner folds — at most `max_inner_folds` of them (0 = all), a
+// subset drawn with a seed of (`seed`, the outer group) — and its index.
+// The first error wins, named by its outer fold; `progress(done, total)` is
+// called (serialised) after each outer fold. Returns the inner folds run.
+Result<int64_t> ForEachOuterFold(
+    const std::vector<Fold>& folds, const std::vector<int>& group_of_room,
+    int max_inner_folds, uint64_t seed, ThreadPool* pool,
+    const std::function<Status(size_t, const Fold&, const std::vector<Fold>&)>& body,
+    const std::function<void(int, int)>& progress = nullptr);
 
 }  // namespace roomcat::eval
 

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
-#include <random>
 
 #include "core/common/options.h"
 
@@ -93,57 +91,32 @@ Result<InnerCvWeights> ChooseWeightsByInnerCv(
   InnerCvWeights out;
   out.fold_weight.assign(folds.size(), 0);
   out.room_weight.assign(laser.room_label.size(), 0);
-  std::vector<Status> status(folds.size());
-  std::vector<int64_t> inner_run(folds.size(), 0);
-  std::mutex mutex;
-  int done = 0;
-  ParallelFor(pool, folds.size(), [&](size_t f) {
-    const Fold& outer = folds[f];
-    std::vector<Fold> inner = InnerFolds(outer.train, group_of_room);
-    if (weights.max_inner_folds > 0 &&
-        static_cast<int>(inner.size()) > weights.max_inner_folds) {
-      std::mt19937_64 rng(weights.seed * 1000003ull +
-                          static_cast<uint64_t>(outer.group));
-      std::shuffle(inner.begin(), inner.end(), rng);
-      inner.resize(weights.max_inner_folds);
-    }
-    std::vector<Distribution> l(laser.room_label.size(),
-                                Distribution::Unavailable(k));
-    std::vector<Distribution> v(laser.room_label.size(),
-                                Distribution::Unavailable(k));
-    std::vector<int> scored;
-    for (const Fold& in : inner) {
-      auto ld = LaserTrainPredict(laser, in.train, in.test, method, options);
-      if (!ld.ok()) {
-        status[f] = ld.status().WithContext("outer fold " + std::to_string(f));
-        return;
-      }
-      for (size_t t = 0; t < in.test.size(); ++t) {
-        const int r = in.test[t];
-        l[r] = (*ld)[t];
-        auto vd =
-            VisionPredict(vision, nn, r, outer.group, fold_temperature[f]);
-        if (!vd.ok()) {
-          status[f] = vd.status();
-          return;
-        }
-        v[r] = *vd;
-        scored.push_back(r);
-      }
-    }
-    auto sweep = SweepWeights(l, v, laser.room_label, scored, k, weights.step);
-    if (!sweep.ok()) {
-      status[f] = sweep.status().WithContext("outer fold " + std::to_string(f));
-      return;
-    }
-    out.fold_weight[f] = BestWeight(*sweep).w;
-    for (int r : outer.test) out.room_weight[r] = out.fold_weight[f];
-    inner_run[f] = static_cast<int64_t>(inner.size());
-    std::lock_guard<std::mutex> lock(mutex);
-    if (progress) progress(++done, static_cast<int>(folds.size()));
-  });
-  for (const Status& s : status) RC_RETURN_IF_ERROR(s);
-  for (int64_t n : inner_run) out.inner_folds_run += n;
+  RC_ASSIGN_OR_RETURN(
+      out.inner_folds_run,
+      ForEachOuterFold(
+          folds, group_of_room, weights.max_inner_folds, weights.seed, pool,
+          [&](size_t f, const Fold& outer, const std::vector<Fold>& inner) -> Status {
+            std::vector<Distribution> l(laser.room_label.size(), Distribution::Unavailable(k));
+            std::vector<Distribution> v(laser.room_label.size(), Distribution::Unavailable(k));
+            std::vector<int> scored;
+            for (const Fold& in : inner) {
+              RC_ASSIGN_OR_RETURN(std::vector<Distribution> ld,
+                                  LaserTrainPredict(laser, in.train, in.test, method, options));
+              for (size_t t = 0; t < in.test.size(); ++t) {
+                const int r = in.test[t];
+                l[r] = ld[t];
+                RC_ASSIGN_OR_RETURN(
+                    v[r], VisionPredict(vision, nn, r, outer.group, fold_temperature[f]));
+                scored.push_back(r);
+              }
+            }
+            RC_ASSIGN_OR_RETURN(std::vector<WeightPoint> sweep,
+                                SweepWeights(l, v, laser.room_label, scored, k, weights.step));
+            out.fold_weight[f] = BestWeight(sweep).w;
+            for (int r : outer.test) out.room_weight[r] = out.fold_weight[f];
+            return Status::Ok();
+          },
+          progress));
   return out;
 }
 

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
-#include <random>
 
 #include "core/eval/fusion_eval.h"
 #include "core/eval/metrics.h"
@@ -78,72 +76,41 @@ Result<VariantChoice> CrossValidateWithInnerChoice(
   out.fold_variant.assign(folds.size(), 0);
   out.rooms.assign(num_rooms, Distribution::Unavailable(k));
   out.times_chosen.assign(variants.size(), 0);
-  std::vector<Status> status(folds.size());
-  std::vector<int64_t> inner_run(folds.size(), 0);
-  std::mutex mutex;
-  int done = 0;
-  ParallelFor(pool, folds.size(), [&](size_t f) {
-    const Fold& outer = folds[f];
-    std::vector<Fold> inner = InnerFolds(outer.train, group_of_room);
-    if (choice.max_inner_folds > 0 &&
-        static_cast<int>(inner.size()) > choice.max_inner_folds) {
-      std::mt19937_64 rng(choice.seed * 1000003ull +
-                          static_cast<uint64_t>(outer.group));
-      std::shuffle(inner.begin(), inner.end(), rng);
-      inner.resize(choice.max_inner_folds);
-    }
-    int best = 0;
-    Measures best_ms;
-    for (size_t v = 0; v < variants.size(); ++v) {
-      ConfusionMatrix m(k);
-      for (const Fold& in : inner) {
-        auto d =
-            LaserTrainPredict(variants[v], in.train, in.test, method, options);
-        if (!d.ok()) {
-          status[f] = d.status().WithContext("outer fold " + std::to_string(f));
-          return;
-        }
-        for (size_t t = 0; t < in.test.size(); ++t) {
-          const Distribution& x = (*d)[t];
-          Status s = m.Add(variants[v].room_label[in.test[t]],
-                           x.available ? x.Map() : -1);
-          if (!s.ok()) {
-            status[f] = s;
-            return;
-          }
-        }
-      }
-      auto ms = ComputeMeasures(m);
-      if (!ms.ok()) {
-        status[f] = ms.status();
-        return;
-      }
-      constexpr double kTie = 1e-9;
-      const double dm = ms->msr - best_ms.msr;
-      if (v == 0 || dm > kTie ||
-          (std::abs(dm) <= kTie && ms->acc - best_ms.acc > kTie)) {
-        best = static_cast<int>(v);
-        best_ms = *ms;
-      }
-    }
-    auto d = LaserTrainPredict(variants[best], outer.train, outer.test, method,
-                               options);
-    if (!d.ok()) {
-      status[f] = d.status().WithContext("outer fold " + std::to_string(f));
-      return;
-    }
-    for (size_t t = 0; t < outer.test.size(); ++t)
-      out.rooms[outer.test[t]] = (*d)[t];
-    out.fold_variant[f] = best;
-    inner_run[f] = static_cast<int64_t>(inner.size());
-    std::lock_guard<std::mutex> lock(mutex);
-    if (progress) progress(++done, static_cast<int>(folds.size()));
-  });
-  for (const Status& s : status) RC_RETURN_IF_ERROR(s);
-  for (size_t f = 0; f < folds.size(); ++f) {
-    ++out.times_chosen[out.fold_variant[f]];
-    out.inner_folds_run += inner_run[f];
-  }
+  RC_ASSIGN_OR_RETURN(
+      out.inner_folds_run,
+      ForEachOuterFold(
+          folds, group_of_room, choice.max_inner_folds, choice.seed, pool,
+          [&](size_t f, const Fold& outer, const std::vector<Fold>& inner) -> Status {
+            int best = 0;
+            Measures best_ms;
+            for (size_t v = 0; v < variants.size(); ++v) {
+              ConfusionMatrix m(k);
+              for (const Fold& in : inner) {
+                RC_ASSIGN_OR_RETURN(
+                    std::vector<Distribution> d,
+                    LaserTrainPredict(variants[v], in.train, in.test, method, options));
+                for (size_t t = 0; t < in.test.size(); ++t) {
+                  RC_RETURN_IF_ERROR(m.Add(variants[v].room_label[in.test[t]],
+                                           d[t].available ? d[t].Map() : -1));
+                }
+              }
+              RC_ASSIGN_OR_RETURN(Measures ms, ComputeMeasures(m));
+              constexpr double kTie = 1e-9;
+              const double dm = ms.msr - best_ms.msr;
+              if (v == 0 || dm > kTie || (std::abs(dm) <= kTie && ms.acc - best_ms.acc > kTie)) {
+                best = static_cast<int>(v);
+                best_ms = ms;
+              }
+            }
+            RC_ASSIGN_OR_RETURN(
+                std::vector<Distribution> d,
+                LaserTrainPredict(variants[best], outer.train, outer.test, method, options));
+            for (size_t t = 0; t < outer.test.size(); ++t) out.rooms[outer.test[t]] = d[t];
+            out.fold_variant[f] = best;
+            return Status::Ok();
+          },
+          progress));
+  for (size_t f = 0; f < folds.size(); ++f) ++out.times_chosen[out.fold_variant[f]];
   return out;
 }
 

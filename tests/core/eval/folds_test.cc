@@ -57,5 +57,48 @@ TEST(FoldsTest, RefusesASingleGroup) {
   EXPECT_EQ(*ParseFoldScheme("flat"), FoldScheme::kLeaveOneFlatOut);
 }
 
+TEST(FoldsTest, EachOuterFoldGetsItsInnerFoldsAtMostTheCapAndTheFirstErrorNamesIt) {
+  const std::vector<int> groups = {0, 1, 2, 3, 4, 5, 6, 7};
+  auto folds = MakeFolds(groups);
+  ASSERT_TRUE(folds.ok());
+  ThreadPool pool({.num_threads = 2});
+  std::vector<int> seen(folds->size(), -1);
+  int last_done = 0;
+  auto run = ForEachOuterFold(
+      *folds, groups, 3, 1, &pool,
+      [&](size_t f, const Fold& outer, const std::vector<Fold>& inner) -> Status {
+        seen[f] = static_cast<int>(inner.size());
+        for (const Fold& in : inner) {
+          for (int r : in.test) {
+            if (r == outer.test[0]) return InternalError("the outer test room is in an inner fold");
+          }
+        }
+        return Status::Ok();
+      },
+      [&](int done, int total) {
+        EXPECT_EQ(total, 8);
+        last_done = done;
+      });
+  ASSERT_TRUE(run.ok()) << run.status().ToString();
+  EXPECT_EQ(*run, 8 * 3);
+  EXPECT_EQ(last_done, 8);
+  for (int n : seen) EXPECT_EQ(n, 3);
+  auto all = ForEachOuterFold(*folds, groups, 0, 1, nullptr,
+                              [](size_t, const Fold&, const std::vector<Fold>&) { return Status::Ok(); });
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(*all, 8 * 7);  // every inner fold of seven training rooms
+  auto failed = ForEachOuterFold(*folds, groups, 0, 1, &pool,
+                                 [](size_t f, const Fold&, const std::vector<Fold>&) {
+                                   return f == 5 ? InvalidArgumentError("bad fold") : Status::Ok();
+                                 });
+  ASSERT_FALSE(failed.ok());
+  EXPECT_NE(failed.status().message().find("outer fold 5"), std::string::npos)
+      << failed.status().message();
+  EXPECT_FALSE(ForEachOuterFold(*folds, groups, -1, 1, nullptr,
+                                [](size_t, const Fold&, const std::vector<Fold>&) {
+                                  return Status::Ok();
+                                }).ok());
+}
+
 }  // namespace
 }  // namespace roomcat::eval
