@@ -195,58 +195,6 @@ Result<std::unique_ptr<learning::FunctionAffinityProvider>> LaserAffinities(
       {}, pool);
 }
 
-// The laser τ of both vote rules: every LMVG in `scored` (element ids of
-// `psi`, with `scored_room`) gets μ per category over the exemplars (element
-// ids in `exemplars`, category and room alongside; room -1 = none of these
-// rooms) that do not come from its own room, so its own copy cannot make τ
-// look perfect; τ maximizes the likelihood of the true categories.
-struct LaserTemperatures {
-  double mean = 0, best = 0;
-};
-Result<LaserTemperatures> CalibrateLaser(learning::AffinityProvider& psi,
-                                         const std::vector<learning::ElementId>& scored,
-                                         const std::vector<CategoryId>& scored_label,
-                                         const std::vector<int>& scored_room,
-                                         const learning::CategoryMembers& exemplars,
-                                         const std::function<int(learning::ElementId)>& room_of,
-                                         int k, const Run& run) {
-  std::vector<learning::ElementId> ids;
-  std::vector<CategoryId> category;
-  std::vector<int> room;
-  for (int c = 0; c < exemplars.num_categories(); ++c) {
-    for (learning::ElementId id : exemplars.members[c]) {
-      ids.push_back(id);
-      category.push_back(c);
-      room.push_back(room_of(id));
-    }
-  }
-  const int n = static_cast<int>(scored.size());
-  Eigen::MatrixXf mu_mean(n, k), mu_best(n, k);
-  std::vector<double> row(ids.size());
-  std::vector<std::vector<double>> by_category(k);
-  for (int i = 0; i < n; ++i) {
-    if (run.Stop()) return Cancelled();
-    RC_RETURN_IF_ERROR(psi.Affinities(scored[i], ids, row));
-    for (auto& v : by_category) v.clear();
-    for (std::size_t e = 0; e < ids.size(); ++e) {
-      if (room[e] < 0 || room[e] != scored_room[i]) by_category[category[e]].push_back(row[e]);
-    }
-    for (int c = 0; c < k; ++c) {
-      const bool none = by_category[c].empty();
-      mu_mean(i, c) = none ? -INFINITY
-                           : static_cast<float>(LaserCategoryScore(by_category[c], LaserVote::kMean));
-      mu_best(i, c) = none ? -INFINITY
-                           : static_cast<float>(LaserCategoryScore(by_category[c], LaserVote::kBest));
-    }
-  }
-  LaserTemperatures t;
-  RC_ASSIGN_OR_RETURN(auto mean, vision::CalibrateTemperature(mu_mean, scored_label));
-  RC_ASSIGN_OR_RETURN(auto best, vision::CalibrateTemperature(mu_best, scored_label));
-  t.mean = mean.temperature;
-  t.best = best.temperature;
-  return t;
-}
-
 // Step 4: per image, the features of its filtered regions (at most
 // max_images_per_room images of each room). Progress from `from` to `to`.
 Result<LabelledParts> ExtractVisionParts(const std::vector<TrainingRoom>& rooms,
@@ -351,6 +299,59 @@ Status CheckRooms(const std::vector<TrainingRoom>& rooms, const CategorySet& cat
 
 }  // namespace
 
+Result<std::vector<double>> CalibrateLaserTemperature(
+    learning::AffinityProvider& psi, const std::vector<learning::ElementId>& scored,
+    const std::vector<CategoryId>& labels,
+    const std::vector<std::vector<learning::ElementId>>& exemplars,
+    const std::function<int(learning::ElementId)>& room_of, const std::vector<LaserVote>& votes,
+    const std::vector<double>& scale) {
+  const int k = static_cast<int>(exemplars.size());
+  if (scored.size() != labels.size()) {
+    return InvalidArgumentError(std::to_string(scored.size()) + " scored LMVGs but " +
+                                std::to_string(labels.size()) + " labels");
+  }
+  if (!scale.empty() && static_cast<int>(scale.size()) != k) {
+    return InvalidArgumentError(std::to_string(scale.size()) + " category scales for " +
+                                std::to_string(k) + " categories");
+  }
+  std::vector<learning::ElementId> ids;
+  std::vector<CategoryId> category;
+  std::vector<int> room;
+  for (int c = 0; c < k; ++c) {
+    for (learning::ElementId id : exemplars[c]) {
+      ids.push_back(id);
+      category.push_back(c);
+      room.push_back(room_of(id));
+    }
+  }
+  const int n = static_cast<int>(scored.size());
+  std::vector<Eigen::MatrixXf> mu(votes.size(), Eigen::MatrixXf(n, k));
+  std::vector<double> row(ids.size());
+  std::vector<std::vector<double>> by_category(k);
+  for (int i = 0; i < n; ++i) {
+    RC_RETURN_IF_ERROR(psi.Affinities(scored[i], ids, row));
+    const int own = room_of(scored[i]);
+    for (auto& v : by_category) v.clear();
+    for (std::size_t e = 0; e < ids.size(); ++e) {
+      if (room[e] < 0 || room[e] != own) by_category[category[e]].push_back(row[e]);
+    }
+    for (std::size_t v = 0; v < votes.size(); ++v) {
+      for (int c = 0; c < k; ++c) {
+        mu[v](i, c) = by_category[c].empty()
+                          ? -INFINITY
+                          : static_cast<float>(LaserCategoryScore(by_category[c], votes[v]) /
+                                               (scale.empty() ? 1.0 : scale[c]));
+      }
+    }
+  }
+  std::vector<double> out;
+  for (std::size_t v = 0; v < votes.size(); ++v) {
+    RC_ASSIGN_OR_RETURN(auto t, vision::CalibrateTemperature(mu[v], labels));
+    out.push_back(t.temperature);
+  }
+  return out;
+}
+
 Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
                              const CategorySet& categories, const TrainerOptions& options,
                              ThreadPool* pool, const TrainingProgress& progress,
@@ -415,12 +416,12 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
     std::vector<learning::ElementId> all(laser.graphs.size());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<learning::ElementId>(i);
     RC_ASSIGN_OR_RETURN(
-        LaserTemperatures t,
-        CalibrateLaser(*psi, all, laser.labels, laser.room, exemplars,
-                       [&](learning::ElementId id) { return laser.room[id]; }, categories.size(),
-                       run));
-    model.laser_temperature_mean = t.mean;
-    model.laser_temperature_best = t.best;
+        std::vector<double> t,
+        CalibrateLaserTemperature(*psi, all, laser.labels, exemplars.members,
+                                  [&](learning::ElementId id) { return laser.room[id]; },
+                                  {LaserVote::kMean, LaserVote::kBest}));
+    model.laser_temperature_mean = t[0];
+    model.laser_temperature_best = t[1];
   }
   if (run.Stop()) return Cancelled();
 
@@ -550,8 +551,8 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
     const int p = static_cast<int>(current.laser_exemplars.size());
     // New LMVGs of some categories only would pull τ toward whatever favours
     // those categories: the current τ stays unless every category has some.
-    LaserTemperatures laser_temperature{current.laser_temperature_mean,
-                                        current.laser_temperature_best};
+    std::pair<double, double> laser_temperature{current.laser_temperature_mean,
+                                                current.laser_temperature_best};
     const learning::CategoryMembers seed = MembersOf(current.laser_categories, categories);
     const learning::CategoryMembers batch = MembersOf(laser.labels, categories, p);
     std::vector<const lmvg::Graph*> ptrs;
@@ -575,11 +576,12 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
         for (std::size_t i = 0; i < laser.graphs.size(); ++i)
           scored.push_back(static_cast<learning::ElementId>(p + i));
         RC_ASSIGN_OR_RETURN(
-            LaserTemperatures t,
-            CalibrateLaser(*psi, scored, laser.labels, laser.room, stacked,
-                           [&](learning::ElementId id) { return id < p ? -1 : laser.room[id - p]; },
-                           categories.size(), run));
-        laser_temperature = t;
+            std::vector<double> t,
+            CalibrateLaserTemperature(
+                *psi, scored, laser.labels, stacked.members,
+                [&](learning::ElementId id) { return id < p ? -1 : laser.room[id - p]; },
+                {LaserVote::kMean, LaserVote::kBest}));
+        laser_temperature = {t[0], t[1]};
       }
     }
     if (run.Stop()) return Cancelled();
@@ -590,8 +592,8 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
           model.laser_categories.push_back(c);
         }
       }
-      model.laser_temperature_mean = laser_temperature.mean;
-      model.laser_temperature_best = laser_temperature.best;
+      model.laser_temperature_mean = laser_temperature.first;
+      model.laser_temperature_best = laser_temperature.second;
     } else if (stacked.total() > 0) {
       log->warn("some categories still have no LMVG: the model has no laser modality");
     }

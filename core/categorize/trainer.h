@@ -85,6 +85,23 @@ Result<learning::CategoryMembers> SelectDictionary(DictionaryMethod method,
                                                    const TrainerOptions& options, bool vision,
                                                    ThreadPool* pool);
 
+// The laser temperature of each of `votes` (P = softmax(μ/τ) instead of
+// eq. (8)'s μ_i / Σ μ_j; RuntimeOptions::laser_temperature). Every element of
+// `scored` (ids of `psi`, true categories in `labels`) gets μ per category
+// over that category's exemplars (`exemplars[c]`, ids of `psi`) that do not
+// come from its own room — room_of(id) equal to its own; -1 never matches —
+// so its own copy cannot make τ look perfect; μ_c is divided by `scale[c]`
+// when `scale` is given (the eval's per-category calibration). τ maximizes
+// the likelihood of the true categories (vision::CalibrateTemperature). One
+// pass over ψ serves every vote. Used by TrainModel / UpdateModel and by the
+// evaluation's per-fold τ alike.
+Result<std::vector<double>> CalibrateLaserTemperature(
+    learning::AffinityProvider& psi, const std::vector<learning::ElementId>& scored,
+    const std::vector<CategoryId>& labels,
+    const std::vector<std::vector<learning::ElementId>>& exemplars,
+    const std::function<int(learning::ElementId)>& room_of, const std::vector<LaserVote>& votes,
+    const std::vector<double>& scale = {});
+
 Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
                              const CategorySet& categories, const TrainerOptions& options,
                              ThreadPool* pool, const TrainingProgress& progress = nullptr,
@@ -98,8 +115,9 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
 // over the stack while it exceeds max_laser_exemplars / max_vision_exemplars.
 // The current vocabulary is kept (its exemplar LMVGs were built on it; new
 // LMVGs must be comparable), as are the feature extractor and the fusion
-// weight; τ is recalibrated on the new parts when they cover every category
-// (the old parts are not kept), else the current τ is kept. A batch of some
+// weight; τ (vision's, and the laser's of both votes) is recalibrated on the
+// new parts / LMVGs when they cover every category (the old ones are not
+// kept), else the current τ is kept. A batch of some
 // categories only gives MCABE-core no other category to discriminate from
 // (eq. 7), so it keeps most of its parts; the size limit's compression epoch,
 // over every category, is what prunes them (paper §5.2).

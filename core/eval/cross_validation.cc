@@ -82,43 +82,20 @@ Result<std::vector<Distribution>> LaserTrainPredict(
       if (count > 0 && sum > 0) calibration[c] = sum / count;
     }
   }
-  // μ of one LMVG: per category, the vote rule over its exemplars' ψ
-  // (divided by c_i), leaving out exemplars of room `skip_room` (-1: none);
-  // -inf for a category left without exemplars.
-  auto mu_of = [&](int g, int skip_room, Eigen::RowVectorXf* mu) -> Status {
-    std::vector<double> row;
-    for (int c = 0; c < k; ++c) {
-      std::vector<learning::ElementId> ids;
-      for (learning::ElementId e : exemplars[c]) {
-        if (data.graph_room[e] != skip_room) ids.push_back(e);
-      }
-      if (ids.empty()) {
-        (*mu)[c] = kNone;
-        continue;
-      }
-      row.resize(ids.size());
-      RC_RETURN_IF_ERROR(data.psi->Affinities(g, ids, row));
-      (*mu)[c] = static_cast<float>(
-          categorize::LaserCategoryScore(row, data.vote) / calibration[c]);
-    }
-    return Status::Ok();
-  };
   double temperature = 0;
   if (data.calibrate_temperature) {
-    std::vector<int> rows;
-    for (int c = 0; c < k; ++c)
-      rows.insert(rows.end(), by_category[c].begin(), by_category[c].end());
-    Eigen::MatrixXf mu(rows.size(), k);
+    std::vector<learning::ElementId> rows;
     std::vector<CategoryId> labels;
-    for (size_t i = 0; i < rows.size(); ++i) {
-      Eigen::RowVectorXf m(k);
-      RC_RETURN_IF_ERROR(mu_of(rows[i], data.graph_room[rows[i]], &m));
-      mu.row(i) = m;
-      labels.push_back(data.room_label[data.graph_room[rows[i]]]);
+    for (int c = 0; c < k; ++c) {
+      rows.insert(rows.end(), by_category[c].begin(), by_category[c].end());
+      labels.insert(labels.end(), by_category[c].size(), c);
     }
-    RC_ASSIGN_OR_RETURN(vision::TemperatureCalibration t,
-                        vision::CalibrateTemperature(mu, labels));
-    temperature = t.temperature;
+    RC_ASSIGN_OR_RETURN(
+        std::vector<double> t,
+        categorize::CalibrateLaserTemperature(
+            *data.psi, rows, labels, exemplars,
+            [&](learning::ElementId e) { return data.graph_room[e]; }, {data.vote}, calibration));
+    temperature = t[0];
   }
   // p(shape | c), fitted on the training LMVGs only.
   std::optional<categorize::ShapeModel> shape_model;
@@ -151,8 +128,18 @@ Result<std::vector<Distribution>> LaserTrainPredict(
     for (int g = 0; g < static_cast<int>(data.graph_room.size()); ++g) {
       if (data.graph_room[g] != r) continue;
       if (data.calibrate_temperature) {
+        // μ per category (divided by c_i); -inf for one without exemplars.
         Eigen::RowVectorXf mu(k);
-        RC_RETURN_IF_ERROR(mu_of(g, -1, &mu));
+        for (int c = 0; c < k; ++c) {
+          if (exemplars[c].empty()) {
+            mu[c] = kNone;
+            continue;
+          }
+          std::vector<double> row(exemplars[c].size());
+          RC_RETURN_IF_ERROR(data.psi->Affinities(g, exemplars[c], row));
+          mu[c] = static_cast<float>(categorize::LaserCategoryScore(row, data.vote) /
+                                     calibration[c]);
+        }
         Distribution d;
         d.available = true;
         d.p = vision::TemperatureSoftmax(mu, temperature);

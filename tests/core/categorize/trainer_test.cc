@@ -77,6 +77,34 @@ Result<std::vector<std::vector<double>>> PsiByCategory(const RoomModel& model, c
   return psi;
 }
 
+TEST(LaserTemperatureTest, AnLmvgIsNeverScoredAgainstItsOwnRoomsExemplars) {
+  // Four LMVGs, one per room, categories {0, 0, 1, 1}, all exemplars. ψ to
+  // itself is 1, to its category-mate 0.3, across categories 0.5: without its
+  // own copy every LMVG looks more like the other category, so the honest τ
+  // is large (flat); an own copy would make the true category win and τ small.
+  const int n = 4;
+  std::vector<double> m(n * n);
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) m[a * n + b] = a == b ? 1.0 : (a / 2 == b / 2 ? 0.3 : 0.5);
+  auto psi = std::move(learning::DenseAffinityProvider::Create(n, m)).value();
+  const std::vector<learning::ElementId> scored = {0, 1, 2, 3};
+  const std::vector<CategoryId> labels = {0, 0, 1, 1};
+  const std::vector<std::vector<learning::ElementId>> exemplars = {{0, 1}, {2, 3}};
+  auto honest = CalibrateLaserTemperature(*psi, scored, labels, exemplars,
+                                          [](learning::ElementId e) { return static_cast<int>(e); },
+                                          {LaserVote::kMean, LaserVote::kBest});
+  auto leaky = CalibrateLaserTemperature(*psi, scored, labels, exemplars,
+                                         [](learning::ElementId) { return -1; },
+                                         {LaserVote::kMean, LaserVote::kBest});
+  ASSERT_TRUE(honest.ok() && leaky.ok()) << honest.status().ToString();
+  ASSERT_EQ(honest->size(), 2u);
+  for (int v = 0; v < 2; ++v) EXPECT_GT((*honest)[v], 10 * (*leaky)[v]) << "vote " << v;
+  auto bad = CalibrateLaserTemperature(*psi, scored, {0}, exemplars,
+                                       [](learning::ElementId) { return -1; }, {LaserVote::kMean});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("4 scored LMVGs but 1 labels"), std::string::npos);
+}
+
 TEST_F(TrainerTest, UpdateStacksTheNewRoomsOntoTheCurrentExemplars) {
   ThreadPool pool({.num_threads = 2});
   // Rooms are sorted by category: even indices hold one room per category.
