@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
   if (!server.ok()) {
     Logger("server")->error("cannot start: {}", server.status().ToString());
     std::cerr << "roomcatd: " << server.status().ToString() << "\n";
-    return 1;
+    return roomcat::server::StartFailureExitCode(server.status());
   }
   std::cout << "roomcatd listening on " << (*server)->address() << std::endl;
 

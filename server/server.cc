@@ -44,6 +44,17 @@ RoomcatServer::~RoomcatServer() {
   Wait();
 }
 
+int StartFailureExitCode(const Status& status) {
+  switch (status.code()) {
+    case StatusCode::kInvalidArgument:
+    case StatusCode::kNotFound:
+    case StatusCode::kFailedPrecondition:
+      return 2;
+    default:
+      return 1;
+  }
+}
+
 Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOptions& options) {
   auto log = Logger("server");
   std::unique_ptr<RoomcatServer> self(new RoomcatServer(options));

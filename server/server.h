@@ -31,6 +31,14 @@ namespace roomcat::server {
 // SERVING while the process accepts calls.
 inline constexpr char kHealthServiceName[] = "roomcat.v1.RoomCategorizer";
 
+// roomcatd's exit status when RoomcatServer::Start fails: 2 when restarting
+// cannot help until the operator changes the config or the data (a bad or
+// missing file, a database newer than the build, an active dictionary the
+// config cannot use, e.g. laser.temperature on without a learned τ), so that
+// systemd's RestartPreventExitStatus=2 does not loop; 1 otherwise (the port
+// is taken, the database is locked, ...), which a restart may clear.
+int StartFailureExitCode(const Status& status);
+
 class RoomcatServer : public ServiceContext {
  public:
   // Opens the store (migrating it), binds the listen address and starts

@@ -94,6 +94,7 @@ TEST(ServerTest, RefusesToStartOnATooNewDatabase) {
   ASSERT_FALSE(server.ok());
   EXPECT_EQ(server.status().code(), StatusCode::kFailedPrecondition)
       << server.status().ToString();
+  EXPECT_EQ(StartFailureExitCode(server.status()), 2) << "a restart cannot fix it";
 }
 
 TEST(ServerTest, RefusesAnAddressInUse) {
@@ -106,6 +107,16 @@ TEST(ServerTest, RefusesAnAddressInUse) {
   ASSERT_FALSE(second.ok());
   EXPECT_NE(second.status().message().find((*first)->address()), std::string::npos)
       << second.status().ToString();
+  EXPECT_EQ(StartFailureExitCode(second.status()), 1) << "the port may be free after a restart";
+}
+
+TEST(ServerTest, OnlyFailuresThatARestartCannotFixExitWithTwo) {
+  EXPECT_EQ(StartFailureExitCode(InvalidArgumentError("bad config")), 2);
+  EXPECT_EQ(StartFailureExitCode(NotFoundError("cannot read tls cert")), 2);
+  EXPECT_EQ(StartFailureExitCode(FailedPreconditionError("dictionary v1 cannot be activated")), 2);
+  EXPECT_EQ(StartFailureExitCode(UnavailableError("cannot listen")), 1);
+  EXPECT_EQ(StartFailureExitCode(InternalError("disk")), 1);
+  EXPECT_EQ(StartFailureExitCode(Status(StatusCode::kResourceExhausted, "fds")), 1);
 }
 
 TEST(ServerTest, ShutdownStopsServingAndIsIdempotent) {
