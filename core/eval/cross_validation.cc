@@ -127,34 +127,29 @@ Result<std::vector<Distribution>> LaserTrainPredict(
     std::vector<Distribution> votes;
     for (int g = 0; g < static_cast<int>(data.graph_room.size()); ++g) {
       if (data.graph_room[g] != r) continue;
-      if (data.calibrate_temperature) {
-        // μ per category (divided by c_i); -inf for one without exemplars.
-        Eigen::RowVectorXf mu(k);
-        for (int c = 0; c < k; ++c) {
-          if (exemplars[c].empty()) {
-            mu[c] = kNone;
-            continue;
-          }
-          std::vector<double> row(exemplars[c].size());
-          RC_RETURN_IF_ERROR(data.psi->Affinities(g, exemplars[c], row));
-          mu[c] = static_cast<float>(categorize::LaserCategoryScore(row, data.vote) /
-                                     calibration[c]);
-        }
-        Distribution d;
-        d.available = true;
-        d.p = vision::TemperatureSoftmax(mu, temperature);
-        RC_ASSIGN_OR_RETURN(d, with_shape(g, std::move(d)));
-        votes.push_back(std::move(d));
-        continue;
-      }
       std::vector<std::vector<double>> psi(k);
       for (int c = 0; c < k; ++c) {
         psi[c].resize(exemplars[c].size());
         RC_RETURN_IF_ERROR(data.psi->Affinities(g, exemplars[c], psi[c]));
-        for (double& v : psi[c]) v /= calibration[c];
       }
-      RC_ASSIGN_OR_RETURN(Distribution d,
-                          categorize::LaserPartDistribution(psi, data.vote));
+      Distribution d;
+      if (data.calibrate_temperature) {
+        // μ per category (divided by c_i); -inf for one without exemplars.
+        Eigen::RowVectorXf mu(k);
+        for (int c = 0; c < k; ++c) {
+          mu[c] = psi[c].empty() ? kNone
+                                 : static_cast<float>(
+                                       categorize::LaserCategoryScore(psi[c], data.vote) /
+                                       calibration[c]);
+        }
+        d.available = true;
+        d.p = vision::TemperatureSoftmax(mu, temperature);
+      } else {
+        for (int c = 0; c < k; ++c) {
+          for (double& v : psi[c]) v /= calibration[c];
+        }
+        RC_ASSIGN_OR_RETURN(d, categorize::LaserPartDistribution(psi, data.vote));
+      }
       RC_ASSIGN_OR_RETURN(d, with_shape(g, std::move(d)));
       votes.push_back(std::move(d));
     }

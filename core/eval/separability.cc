@@ -10,6 +10,39 @@
 
 namespace roomcat::eval {
 
+namespace {
+
+// Every fold's rooms exist, no fold tests a room it trains on, and no room is
+// tested twice; the error names the first fold that breaks it.
+Status CheckFolds(const std::vector<Fold>& folds, int rooms) {
+  std::vector<char> tested(rooms, 0);
+  for (size_t f = 0; f < folds.size(); ++f) {
+    std::vector<char> in_train(rooms, 0);
+    for (int r : folds[f].train) {
+      if (r < 0 || r >= rooms) {
+        return InvalidArgumentError("fold " + std::to_string(f) + " trains on room " +
+                                    std::to_string(r) + " of " + std::to_string(rooms));
+      }
+      in_train[r] = 1;
+    }
+    for (int r : folds[f].test) {
+      if (r < 0 || r >= rooms || in_train[r]) {
+        return InvalidArgumentError("fold " + std::to_string(f) + " tests room " +
+                                    std::to_string(r) +
+                                    (r >= 0 && r < rooms ? ", which it also trains on"
+                                                         : ", which does not exist"));
+      }
+      if (tested[r]) {
+        return InvalidArgumentError("room " + std::to_string(r) + " is tested by two folds");
+      }
+      tested[r] = 1;
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status GraphSimilarity::Validate() const {
   if (num_categories < 1) return InvalidArgumentError("num_categories must be ≥ 1");
   for (size_t r = 0; r < room_label.size(); ++r) {
@@ -77,32 +110,14 @@ Result<std::vector<categorize::Distribution>> NearestNeighbourCrossValidate(
   const size_t n = data.graph_room.size();
   std::vector<std::vector<int>> graphs_of(rooms);
   for (size_t g = 0; g < n; ++g) graphs_of[data.graph_room[g]].push_back(static_cast<int>(g));
+  RC_RETURN_IF_ERROR(CheckFolds(folds, rooms));
   std::vector<categorize::Distribution> out(rooms, categorize::Distribution::Unavailable(k));
-  std::vector<char> tested(rooms, 0);
   for (size_t f = 0; f < folds.size(); ++f) {
-    std::vector<char> in_train(rooms, 0);
-    for (int r : folds[f].train) {
-      if (r < 0 || r >= rooms) {
-        return InvalidArgumentError("fold " + std::to_string(f) + " trains on room " +
-                                    std::to_string(r) + " of " + std::to_string(rooms));
-      }
-      in_train[r] = 1;
-    }
     std::vector<int> train_graphs;
     for (int r : folds[f].train) {
       train_graphs.insert(train_graphs.end(), graphs_of[r].begin(), graphs_of[r].end());
     }
     for (int r : folds[f].test) {
-      if (r < 0 || r >= rooms || in_train[r]) {
-        return InvalidArgumentError("fold " + std::to_string(f) + " tests room " +
-                                    std::to_string(r) +
-                                    (r >= 0 && r < rooms ? ", which it also trains on"
-                                                         : ", which does not exist"));
-      }
-      if (tested[r]) {
-        return InvalidArgumentError("room " + std::to_string(r) + " is tested by two folds");
-      }
-      tested[r] = 1;
       if (graphs_of[r].empty() || train_graphs.empty()) continue;
       std::vector<double> votes(k, 0.0);
       for (int g : graphs_of[r]) {
@@ -152,21 +167,15 @@ Result<std::vector<categorize::Distribution>> ShapeOnlyCrossValidate(
     graphs_of[graph_room[g]].push_back(static_cast<int>(g));
   }
   const int k = num_categories;
+  RC_RETURN_IF_ERROR(CheckFolds(folds, rooms));
   std::vector<categorize::Distribution> out(rooms, categorize::Distribution::Unavailable(k));
-  std::vector<char> tested(rooms, 0);
   categorize::Distribution uniform;
   uniform.available = true;
   uniform.p.assign(k, 1.0 / k);
   for (size_t f = 0; f < folds.size(); ++f) {
-    std::vector<char> in_train(rooms, 0);
     std::vector<lmvg::Shape> train;
     std::vector<CategoryId> labels;
     for (int r : folds[f].train) {
-      if (r < 0 || r >= rooms) {
-        return InvalidArgumentError("fold " + std::to_string(f) + " trains on room " +
-                                    std::to_string(r) + " of " + std::to_string(rooms));
-      }
-      in_train[r] = 1;
       for (int g : graphs_of[r]) {
         train.push_back(shape[g]);
         labels.push_back(room_label[r]);
@@ -176,13 +185,6 @@ Result<std::vector<categorize::Distribution>> ShapeOnlyCrossValidate(
     RC_ASSIGN_OR_RETURN(categorize::ShapeModel model,
                         categorize::ShapeModel::Fit(train, labels, k));
     for (int r : folds[f].test) {
-      if (r < 0 || r >= rooms || in_train[r] || tested[r]) {
-        return InvalidArgumentError("fold " + std::to_string(f) + " tests room " +
-                                    std::to_string(r) +
-                                    ", which does not exist, is trained on, or is "
-                                    "tested by another fold");
-      }
-      tested[r] = 1;
       if (graphs_of[r].empty()) continue;
       categorize::Distribution room;
       room.available = true;
