@@ -124,23 +124,38 @@ Status MozosAdaBoost::Train(const std::vector<categorize::TrainingRoom>& rooms,
     for (int i = 0; i < x.rows; ++i) y.at<int>(i) = labels[i] == c ? 1 : 0;
     const std::vector<float> w =
         OneVsRestWeights(base_weights, labels, c, options_.balance_classes);
-    train_status[k] = GuardOpenCv(
-        "mozos-adaboost: training '" + categories.name(c) + "'", [&] {
-          auto data =
-              cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, y, cv::noArray(),
-                                        cv::noArray(), cv::Mat(w, true));
-          auto boost = cv::ml::Boost::create();
-          boost->setBoostType(boost_type);
-          boost->setWeakCount(options_.weak_count);
-          boost->setMaxDepth(options_.max_depth);
-          boost->setWeightTrimRate(options_.weight_trim_rate);
-          boost->setUseSurrogates(false);
-          boost->setCVFolds(0);
-          if (!boost->train(data))
-            throw cv::Exception(0, "train returned false", "", "", 0);
-          signs[k] = RawOutputSign(*boost, probe, kRawFlags);
-          models[k] = boost;
-        });
+    auto train = [&](double trim_rate) {
+      return GuardOpenCv(
+          "mozos-adaboost: training '" + categories.name(c) + "'", [&] {
+            auto data = cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, y,
+                                                  cv::noArray(), cv::noArray(),
+                                                  cv::Mat(w, true));
+            auto boost = cv::ml::Boost::create();
+            boost->setBoostType(boost_type);
+            boost->setWeakCount(options_.weak_count);
+            boost->setMaxDepth(options_.max_depth);
+            boost->setWeightTrimRate(trim_rate);
+            boost->setUseSurrogates(false);
+            boost->setCVFolds(0);
+            if (!boost->train(data))
+              throw cv::Exception(0, "train returned false", "", "", 0);
+            signs[k] = RawOutputSign(*boost, probe, kRawFlags);
+            models[k] = boost;
+          });
+    };
+    train_status[k] = train(options_.weight_trim_rate);
+    // On small, easily separated problems (seen with 12 rooms, one training
+    // room of a category), OpenCV's weight trimming can leave a tree node
+    // with no weight and OpenCV asserts (fabs(sumw) > 0 in calcValue). Such
+    // a problem is then learned without trimming, which OpenCV handles.
+    if (!train_status[k].ok() && options_.weight_trim_rate > 0) {
+      Logger("core")->warn(
+          "mozos-adaboost: '{}' failed with weight trimming {} ({}); "
+          "trained again without trimming",
+          categories.name(c), options_.weight_trim_rate,
+          train_status[k].message());
+      train_status[k] = train(0.0);
+    }
   });
   for (const Status& s : train_status) RC_RETURN_IF_ERROR(s);
 

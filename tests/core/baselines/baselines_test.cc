@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -212,6 +213,34 @@ TEST(HocSvmTest, VocabularyComesFromTrainingRoomsOnly) {
   EXPECT_EQ(*hb->Describe(s2[0]), *before);
   ASSERT_TRUE(hb->Train(r2, CategorySet::Default(), nullptr).ok());
   EXPECT_NE(*hb->Describe(s2[0]), *before);
+}
+
+TEST(MozosAdaBoostTest, TrainsWhenOneRoomMakesACategoryEasyToSeparate) {
+  // One hall beside two corridors, 40 scans each (seed 8, found by a
+  // sweep): with OpenCV's weight trimming the hall's one-vs-rest problem
+  // asserts (fabs(sumw) > 0); it is trained again without trimming and
+  // still tells a held-out hall from a corridor.
+  std::vector<sensor::RoomSession> sessions;
+  auto rooms = CorridorsAndHalls(2, 8, 40, &sessions);
+  const CategoryId hall = rooms.back().category;
+  std::vector<categorize::TrainingRoom> one_hall;
+  bool kept = false;
+  for (const auto& r : rooms) {
+    if (r.category != hall || !kept) one_hall.push_back(r);
+    if (r.category == hall) kept = true;
+  }
+  ASSERT_EQ(one_hall.size(), 3u);
+  auto clf = MakeMozosAdaBoost({});
+  ASSERT_TRUE(clf.ok());
+  const Status s = (*clf)->Train(one_hall, CategorySet::Default(), nullptr);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  std::vector<sensor::RoomSession> held_out;
+  const auto test = CorridorsAndHalls(1, 77, 40, &held_out);
+  for (const auto& r : test) {
+    auto p = (*clf)->Predict(*r.session);
+    ASSERT_TRUE(p.ok()) << p.status().ToString();
+    EXPECT_EQ(std::max_element(p->begin(), p->end()) - p->begin(), r.category);
+  }
 }
 
 }  // namespace
