@@ -1,7 +1,8 @@
 # roomcat_cli_eval: `roomcat eval` (issue 8). Included from client/CMakeLists.txt
 # when roomcat_core_eval exists; the `baselines` experiment is compiled in
 # when roomcat_core_baselines exists too.
-add_library(roomcat_cli_eval ${CMAKE_CURRENT_LIST_DIR}/eval_command.cc)
+add_library(roomcat_cli_eval ${CMAKE_CURRENT_LIST_DIR}/eval_command.cc
+            ${CMAKE_CURRENT_LIST_DIR}/eval_summary_command.cc)
 roomcat_target_defaults(roomcat_cli_eval)
 target_link_libraries(roomcat_cli_eval PUBLIC roomcat_cli_progress roomcat_core_eval
                       roomcat_core_sim roomcat_core_common)

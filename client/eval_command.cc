@@ -9,6 +9,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "client/eval_summary_command.h"
 #include "client/parse_number.h"
 #include "client/progress.h"
 #include "core/categorize/trainer.h"
@@ -51,6 +52,9 @@ constexpr char kUsage[] =
     "V]\n"
     "                    [--variants V1,V2,...] [--laser-vote mean|best]\n"
     "                    [--laser-temperature] [--laser-shape]\n"
+    "       roomcat eval summarize [--out DIR] DRAW...   (several draws "
+    "together;\n"
+    "                    see roomcat eval summarize --help)\n"
     "  Experiments (paper §7, SPEC §11):\n"
     "    tour-length  laser MCABE for each short-tour length (Table 2)\n"
     "    dictionary   greedy / AP / MCABE laser dictionaries (Table 3) and "
@@ -761,10 +765,15 @@ int RunBaselines(const Args& args, const Rooms& rooms,
   std::ostringstream md;
   md << Header(args, rooms, "Baselines (paper Table 4)");
   std::vector<eval::MeasuresRow> rows;
-  for (const std::string name : {"mozos-adaboost", "hoc-svm"}) {
+  const std::vector<std::string> names = {"mozos-adaboost", "hoc-svm"};
+  std::vector<std::vector<Distribution>> outs(
+      names.size(), std::vector<Distribution>(
+                        rooms.ids.size(),
+                        Distribution::Unavailable(categories.size())));
+  for (size_t b = 0; b < names.size(); ++b) {
+    const std::string& name = names[b];
+    std::vector<Distribution>& out = outs[b];
     const auto t = Clock::now();
-    std::vector<Distribution> out(rooms.ids.size(),
-                                  Distribution::Unavailable(categories.size()));
     ProgressBar bar(name + " folds");
     for (size_t f = 0; f < rooms.folds.size(); ++f) {
       auto clf = baselines::MakeBaseline(name);
@@ -789,10 +798,15 @@ int RunBaselines(const Args& args, const Rooms& rooms,
     if (!ms.ok()) return Fail(ms.status());
     rows.push_back({name, *ms, Elapsed(t)});
   }
+  std::vector<std::pair<std::string, const std::vector<Distribution>*>> pr;
+  for (size_t b = 0; b < names.size(); ++b) pr.push_back({names[b], &outs[b]});
+  Status s =
+      WritePredictions(args.out / "predictions.tsv", rooms, categories, pr);
+  if (!s.ok()) return Fail(s);
   md << "## Summary\n\n"
      << eval::MeasuresTable("baseline", rows) << "\nTotal " << Elapsed(start)
      << ".\n";
-  const Status s = eval::WriteTextFile(args.out / "report.md", md.str());
+  s = eval::WriteTextFile(args.out / "report.md", md.str());
   if (!s.ok()) return Fail(s);
   std::cout << md.str();
   return 0;
@@ -1167,6 +1181,10 @@ int RunSeparability(const Args& args, const Rooms& rooms,
 }  // namespace
 
 int RunEvalCommand(const std::vector<std::string>& argv) {
+  if (!argv.empty() && argv[0] == "summarize") {
+    return RunEvalSummarizeCommand(
+        std::vector<std::string>(argv.begin() + 1, argv.end()));
+  }
   Args args;
   bool laser_vote_given = false;
   for (size_t i = 0; i < argv.size(); ++i) {

@@ -10,6 +10,7 @@ roomcat_core_library(roomcat_core_eval
     psi_cache.cc
     report.cc
     separability.cc
+    summary.cc
   DEPS
     roomcat_core_categorize
     roomcat_core_common

@@ -29,10 +29,10 @@ std::string ReadAll(const fs::path& p) {
 }
 
 // 12 procedural rooms (2 per category), one 40-scan tour each, no images.
-fs::path TinyDataset(const fs::path& root) {
+fs::path TinyDataset(const fs::path& root, int seed = 3) {
   sim::DatasetBuildOptions o;
   o.preset = "procedural";
-  o.seed = 3;
+  o.seed = seed;
   o.out = root / "dataset";
   o.images = "none";
   o.rooms_per_category = 2;
@@ -160,6 +160,63 @@ TEST(EvalCommandTest, BadArgumentsAreRefusedNamingTheProblem) {
                             "--out", (dir.path() / "o").string(),
                             "--experiment", "dictionary", "--no-vision"}),
             1);
+}
+
+// Two draws, each with a laser report and a baselines report, summarized:
+// the baselines write their per-room answers too, and every configuration
+// gets its per-draw figures, its spread and a pooled matrix.
+TEST(EvalCommandTest, SummarizeJoinsTheReportsOfEachDrawAndAveragesOverDraws) {
+  testing::TempDir dir;
+  std::vector<std::string> draws;
+  for (int seed : {3, 4}) {
+    const fs::path root = dir.path() / ("s" + std::to_string(seed));
+    const fs::path data = TinyDataset(root, seed);
+    const std::vector<std::string> common = {"--dataset", data.string(), "--tour-lengths", "40",
+                                             "--threads", "1", "--cache-dir",
+                                             (root / "cache").string()};
+    std::vector<std::string> laser = common, base = common;
+    laser.insert(laser.end(), {"--experiment", "dictionary", "--methods", "mcabe",
+                               "--no-vision", "--out", (root / "mcabe").string()});
+    base.insert(base.end(), {"--experiment", "baselines", "--out",
+                             (root / "baselines").string()});
+    ASSERT_EQ(RunEvalCommand(laser), 0);
+    ASSERT_EQ(RunEvalCommand(base), 0);
+    const std::string tsv = ReadAll(root / "baselines" / "predictions.tsv");
+    EXPECT_NE(tsv.find("mozos-adaboost_map"), std::string::npos) << tsv.substr(0, 300);
+    EXPECT_NE(tsv.find("hoc-svm_map"), std::string::npos);
+    draws.push_back((root / "mcabe").string() + "," + (root / "baselines").string());
+  }
+  const fs::path out = dir.path() / "summary";
+  ASSERT_EQ(RunEvalCommand({"summarize", "--out", out.string(), draws[0], draws[1]}), 0);
+  const std::string report = ReadAll(out / "report.md");
+  EXPECT_NE(report.find("# Over 2 draws"), std::string::npos) << report;
+  EXPECT_NE(report.find("| configuration | s3 | s4 |"), std::string::npos) << report;
+  for (const char* run : {"mcabe/laser_mcabe", "baselines/mozos-adaboost", "baselines/hoc-svm"}) {
+    EXPECT_NE(report.find(std::string("| ") + run + " | "), std::string::npos) << run;
+    std::string file = std::string("pooled_") + run + ".svg";
+    file[file.find('/')] = '_';
+    EXPECT_TRUE(fs::exists(out / file)) << file;
+  }
+  // 24 rooms pooled: each pooled matrix has 4 rooms per category.
+  EXPECT_NE(report.find("| LR | **"), std::string::npos);
+  EXPECT_NE(report.find(" 4 |\n"), std::string::npos);
+
+  // A draw that lacks one of the first draw's reports is refused by name,
+  // and nothing is written.
+  const fs::path out2 = dir.path() / "summary2";
+  std::string err;
+  const std::string only_laser = (dir.path() / "s4" / "mcabe").string();
+  EXPECT_EQ(RunCapturingErrors({"summarize", "--out", out2.string(), draws[0], only_laser}, &err),
+            1);
+  EXPECT_NE(err.find("run 'baselines/mozos-adaboost' is in draw 's3' but not in 's4'"),
+            std::string::npos)
+      << err;
+  EXPECT_FALSE(fs::exists(out2));
+  // Usage errors: no draw, a report directory without predictions.
+  EXPECT_EQ(RunCapturingErrors({"summarize"}, &err), 2);
+  EXPECT_NE(err.find("no draw given"), std::string::npos) << err;
+  EXPECT_EQ(RunCapturingErrors({"summarize", (dir.path() / "s3").string()}, &err), 1);
+  EXPECT_NE(err.find("predictions.tsv"), std::string::npos) << err;
 }
 
 }  // namespace

@@ -6,4 +6,5 @@ roomcat_add_test(roomcat_core_eval_test
     metrics_test.cc
     psi_cache_test.cc
     separability_test.cc
+    summary_test.cc
   DEPS roomcat_core_eval roomcat_testing_lmvg)
