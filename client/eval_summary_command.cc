@@ -15,7 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr char kUsage[] =
-    "usage: roomcat eval summarize [--out DIR] DRAW [DRAW ...]\n"
+    "usage: roomcat eval summarize [--out DIR] [--against CONFIG] DRAW [DRAW ...]\n"
     "  DRAW: [NAME=]REPORT_DIR[,REPORT_DIR...], the report directories of\n"
     "  `roomcat eval` runs on one dataset draw (each holds predictions.tsv).\n"
     "  A configuration is named REPORT_DIR's name/run, e.g. best-tau/laser_mcabe,\n"
@@ -23,7 +23,8 @@ constexpr char kUsage[] =
     "  defaults to the name of the directory holding the first REPORT_DIR.\n"
     "  Prints, and writes to DIR/report.md with a pooled confusion SVG per\n"
     "  configuration: Msr / Acc / Std per draw, mean ± sd over the draws, and\n"
-    "  all draws' rooms pooled.\n"
+    "  all draws' rooms pooled; and each configuration against CONFIG (default\n"
+    "  the first), draw by draw: mean Δ Msr and Δ Std, draws won.\n"
     "  e.g. roomcat eval summarize --out summary s4/best-tau,s4/baselines \\\n"
     "           s5/best-tau,s5/baselines\n";
 
@@ -60,6 +61,7 @@ std::string FileSafe(const std::string& run) {
 
 int RunEvalSummarizeCommand(const std::vector<std::string>& args) {
   fs::path out;
+  std::string against;
   std::vector<std::string> specs;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -70,6 +72,11 @@ int RunEvalSummarizeCommand(const std::vector<std::string>& args) {
     if (a == "--out") {
       if (i + 1 >= args.size()) return Usage("--out needs a directory");
       out = args[++i];
+      continue;
+    }
+    if (a == "--against") {
+      if (i + 1 >= args.size()) return Usage("--against needs a configuration");
+      against = args[++i];
       continue;
     }
     if (!a.empty() && a[0] == '-') return Usage("unknown option '" + a + "'");
@@ -114,7 +121,9 @@ int RunEvalSummarizeCommand(const std::vector<std::string>& args) {
   }
   auto summary = eval::SummarizeDraws(draws);
   if (!summary.ok()) return Fail(summary.status());
-  const std::string md = eval::DrawsSummaryMarkdown(*summary);
+  auto rendered = eval::DrawsSummaryMarkdown(*summary, against);
+  if (!rendered.ok()) return Fail(rendered.status().WithContext("--against"));
+  const std::string& md = *rendered;
   if (!out.empty()) {
     std::error_code ec;
     fs::create_directories(out, ec);

@@ -310,7 +310,42 @@ Result<DrawsSummary> SummarizeDraws(const std::vector<LabelledTable>& draws) {
   return s;
 }
 
-std::string DrawsSummaryMarkdown(const DrawsSummary& s) {
+Result<std::vector<PairedDifference>> PairedDifferences(
+    const DrawsSummary& s, const std::string& reference) {
+  const RunSummary* ref = nullptr;
+  std::string known;
+  for (const RunSummary& r : s.runs) {
+    if (r.run == reference) ref = &r;
+    known += (known.empty() ? "" : ", ") + r.run;
+  }
+  if (ref == nullptr) {
+    return NotFoundError("no configuration '" + reference +
+                         "' to compare against (known: " + known + ")");
+  }
+  std::vector<PairedDifference> out;
+  for (const RunSummary& r : s.runs) {
+    if (&r == ref) continue;
+    PairedDifference d{r.run, ref->run};
+    std::vector<double> dm, ds;
+    for (size_t i = 0; i < r.per_draw.size(); ++i) {
+      dm.push_back(r.per_draw[i].msr - ref->per_draw[i].msr);
+      ds.push_back(r.per_draw[i].std - ref->per_draw[i].std);
+      if (dm.back() > 0) ++d.higher_msr;
+      if (ds.back() < 0) ++d.lower_std;
+    }
+    d.msr = SpreadOf(dm);
+    d.std = SpreadOf(ds);
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+Result<std::string> DrawsSummaryMarkdown(const DrawsSummary& s,
+                                         const std::string& reference) {
+  if (s.runs.empty()) return InvalidArgumentError("no configuration to report");
+  RC_ASSIGN_OR_RETURN(
+      const std::vector<PairedDifference> paired,
+      PairedDifferences(s, reference.empty() ? s.runs[0].run : reference));
   const size_t n = s.draws.size();
   std::ostringstream md;
   md << "# Over " << n << " draw" << (n == 1 ? "" : "s") << "\n\n"
@@ -340,7 +375,26 @@ std::string DrawsSummaryMarkdown(const DrawsSummary& s) {
       md << " " << Fmt(m.msr) << " / " << Fmt(m.std) << " |";
     md << "\n";
   }
-  md << "\n## Pooled confusion matrices\n\n";
+  if (!paired.empty()) {
+    md << "\n## Against " << paired[0].reference
+       << " (paired by draw)\n\n"
+          "| configuration | Δ Msr | draws with higher Msr | Δ Std | draws "
+          "with lower Std |\n|---|---|---|---|---|\n";
+    auto signed_pm = [](const Spread& x) {
+      return (x.mean > 0 ? "+" : "") + Fmt(x.mean) + " ± " + Fmt(x.sd);
+    };
+    for (const PairedDifference& d : paired) {
+      md << "| " << d.run << " | " << signed_pm(d.msr) << " | "
+         << d.higher_msr << " of " << n << " | " << signed_pm(d.std) << " | "
+         << d.lower_std << " of " << n << " |\n";
+    }
+  }
+  md << "\n## Pooled confusion matrices\n\n"
+        "Pooling averages each category's recall over the draws (weighted by "
+        "its rooms) before the "
+        "spread is taken, so the pooled Std is free of most of the sampling "
+        "noise that inflates a single draw's Std (a category with 6 test "
+        "rooms moves in steps of 16.7 points).\n\n";
   for (const RunSummary& r : s.runs) {
     md << "**" << r.run << "**\n\n"
        << ConfusionMarkdown(r.pooled, s.categories) << "\n"

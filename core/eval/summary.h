@@ -73,8 +73,22 @@ struct DrawsSummary {
 // from a draw is an error naming both, not a mean over fewer draws.
 Result<DrawsSummary> SummarizeDraws(const std::vector<LabelledTable>& draws);
 
-// The summary table, the per-draw table and the pooled confusion matrices.
-std::string DrawsSummaryMarkdown(const DrawsSummary& s);
+// A configuration against a reference one, draw by draw (the draws are
+// paired: the same rooms and folds).
+struct PairedDifference {
+  std::string run, reference;
+  Spread msr, std;   // of run − reference, per draw
+  int higher_msr = 0;  // draws where run's Msr is above the reference's
+  int lower_std = 0;   // draws where run's Std is below the reference's
+};
+// Every other run against `reference`; NOT_FOUND names the known runs.
+Result<std::vector<PairedDifference>> PairedDifferences(
+    const DrawsSummary& s, const std::string& reference);
+
+// The summary table, the per-draw table, the paired differences against
+// `reference` (the first run when empty) and the pooled confusion matrices.
+Result<std::string> DrawsSummaryMarkdown(const DrawsSummary& s,
+                                         const std::string& reference = "");
 
 }  // namespace roomcat::eval
 

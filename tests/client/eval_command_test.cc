@@ -201,6 +201,19 @@ TEST(EvalCommandTest, SummarizeJoinsTheReportsOfEachDrawAndAveragesOverDraws) {
   EXPECT_NE(report.find("| LR | **"), std::string::npos);
   EXPECT_NE(report.find(" 4 |\n"), std::string::npos);
 
+  EXPECT_NE(report.find("## Against mcabe/laser_mcabe (paired by draw)"), std::string::npos);
+  EXPECT_NE(report.find("| baselines/hoc-svm | "), std::string::npos);
+  const fs::path out3 = dir.path() / "summary3";
+  ASSERT_EQ(RunEvalCommand({"summarize", "--out", out3.string(), "--against",
+                            "baselines/hoc-svm", draws[0], draws[1]}),
+            0);
+  EXPECT_NE(ReadAll(out3 / "report.md").find("## Against baselines/hoc-svm"), std::string::npos);
+  std::string bad;
+  EXPECT_EQ(RunCapturingErrors({"summarize", "--against", "hoc", draws[0], draws[1]}, &bad), 1);
+  EXPECT_NE(bad.find("no configuration 'hoc' to compare against (known: mcabe/laser_mcabe,"),
+            std::string::npos)
+      << bad;
+
   // A draw that lacks one of the first draw's reports is refused by name,
   // and nothing is written.
   const fs::path out2 = dir.path() / "summary2";

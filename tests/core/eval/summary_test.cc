@@ -68,7 +68,26 @@ TEST(SummaryTest, MeasuresPerDrawTheirSpreadAndThePooledMatrix) {
   // y: d1 A 2/2, B 1/2 → 75; d2 A 1/2, B 2/2 → 75: no spread.
   EXPECT_NEAR(s->runs[1].msr.mean, 75, 1e-9);
   EXPECT_NEAR(s->runs[1].msr.sd, 0, 1e-9);
-  const std::string md = DrawsSummaryMarkdown(*s);
+  auto paired = PairedDifferences(*s, "x");
+  ASSERT_TRUE(paired.ok());
+  ASSERT_EQ(paired->size(), 1u);
+  // y − x: Msr 0 then +25; Std 0 then 35.36 − 70.71.
+  EXPECT_NEAR((*paired)[0].msr.mean, 12.5, 1e-9);
+  EXPECT_NEAR((*paired)[0].msr.sd, 25 / std::sqrt(2.0), 1e-9);
+  EXPECT_EQ((*paired)[0].higher_msr, 1);  // a tie is not higher
+  EXPECT_NEAR((*paired)[0].std.mean, -25 / std::sqrt(2.0), 1e-9);
+  EXPECT_EQ((*paired)[0].lower_std, 1);
+  auto unknown = PairedDifferences(*s, "z");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.status().message().find("'z' to compare against (known: x, y)"),
+            std::string::npos)
+      << unknown.status().ToString();
+  auto rendered = DrawsSummaryMarkdown(*s);
+  ASSERT_TRUE(rendered.ok());
+  const std::string& md = *rendered;
+  EXPECT_NE(md.find("| y | +12.50 ± 17.68 | 1 of 2 | -17.68 ± 25.00 | 1 of 2 |"),
+            std::string::npos)
+      << md;
   EXPECT_NE(md.find("| x | 62.50 ± 17.68 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| x | 75.00 / 35.36 | 50.00 / 70.71 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| 62.50 / 62.50 / 17.68 |"), std::string::npos) << md;
