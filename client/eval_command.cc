@@ -51,7 +51,7 @@ constexpr char kUsage[] =
     "                    [--inner-folds N] [--no-vision] [--a-priori-variant "
     "V]\n"
     "                    [--variants V1,V2,...] [--laser-vote mean|best]\n"
-    "                    [--laser-temperature] [--laser-shape]\n"
+    "                    [--laser-temperature] [--laser-shape] [--laser-balance]\n"
     "       roomcat eval summarize [--out DIR] DRAW...   (several draws "
     "together;\n"
     "                    see roomcat eval summarize --help)\n"
@@ -87,6 +87,9 @@ constexpr char kUsage[] =
     "  --laser-shape: each LMVG's distribution times p(shape | c), a Gaussian\n"
     "  per category on its log principal-axis spreads, fitted per fold (not\n"
     "  in the paper; dictionary, tour-length, fusion, normalization).\n"
+    "  --laser-balance: each room's laser distribution weighted per category,\n"
+    "  p_i ∝ w_i p_i, w fitted per fold to the training rooms' mean recall\n"
+    "  (not in the paper; dictionary, tour-length, fusion).\n"
     "  --inner-folds N: inner folds per outer fold for the honest w and the\n"
     "  normalization choice (0 = all).\n";
 
@@ -115,6 +118,9 @@ struct Args {
   bool laser_temperature = false;
   // Multiply each LMVG's distribution by p(shape | c), fitted per fold (same).
   bool laser_shape = false;
+  // Per-category weights on the laser distribution fitted per fold to the
+  // training rooms' mean recall (dictionary, tour-length, fusion).
+  bool laser_balance = false;
 };
 
 std::vector<std::string> Split(const std::string& s) {
@@ -319,6 +325,7 @@ eval::LaserData LaserDataOf(const Args& args, const Rooms& rooms, LaserSet& set,
   d.vote = args.laser_vote;
   d.calibrate_temperature = args.laser_temperature;
   if (args.laser_shape) d.shape = set.shapes;
+  d.balance_recall = args.laser_balance;
   d.num_categories = k;
   d.room_label = rooms.labels;
   d.graph_room = set.graph_room;
@@ -466,6 +473,12 @@ std::string Header(const Args& args, const Rooms& rooms,
     s << "Laser distributions: **softmax(μ/τ)**, τ fitted per fold on the "
          "training LMVGs (each without its own room's exemplars), not eq. "
          "(8)'s μ_i / Σ μ_j.\n\n";
+  }
+  if (args.laser_balance) {
+    s << "Laser recall balance: each room's laser distribution is weighted "
+         "per category (p_i ∝ w_i p_i), w fitted per fold on the training "
+         "rooms (each without its own room's exemplars) to maximize their "
+         "mean recall (not in the paper).\n\n";
   }
   if (args.laser_shape) {
     s << "Laser shape term: each LMVG's distribution is multiplied by **p(shape "
@@ -1205,6 +1218,10 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
       args.laser_shape = true;
       continue;
     }
+    if (a == "--laser-balance") {
+      args.laser_balance = true;
+      continue;
+    }
     if (i + 1 >= argv.size()) {
       std::cerr << "roomcat eval: " << a << " needs a value\n" << kUsage;
       return 2;
@@ -1303,6 +1320,8 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
     return refuse("--laser-vote", "its votes come from --variants, e.g. product+best");
   if (laser_vote_given && x == "separability")
     return refuse("--laser-vote", "it reports both votes");
+  if (args.laser_balance && x != "dictionary" && x != "tour-length" && x != "fusion")
+    return refuse("--laser-balance", "it applies to dictionary, tour-length and fusion");
   if (args.laser_shape && x == "separability")
     return refuse("--laser-shape", "it reports both, without and with the shape term");
   if (!args.variants.empty() && x != "normalization")

@@ -115,46 +115,172 @@ Result<std::vector<Distribution>> LaserTrainPredict(
     RC_ASSIGN_OR_RETURN(std::vector<double> ll, shape_model->LogLikelihood(data.shape[g]));
     return categorize::WithShapeLikelihood(d, ll);
   };
+  std::vector<std::vector<int>> graphs_of_room(data.room_label.size());
+  for (int g = 0; g < static_cast<int>(data.graph_room.size()); ++g)
+    graphs_of_room[data.graph_room[g]].push_back(g);
+  // The distribution of LMVG g, leaving out the exemplars of room
+  // `skip_room` (-1: none), so that a training LMVG is not scored against
+  // its own copy.
+  auto lmvg_distribution = [&](int g, int skip_room) -> Result<Distribution> {
+    std::vector<std::vector<double>> psi(k);
+    std::vector<learning::ElementId> kept;
+    for (int c = 0; c < k; ++c) {
+      const std::vector<learning::ElementId>* ids = &exemplars[c];
+      if (skip_room >= 0) {
+        kept.clear();
+        for (learning::ElementId e : exemplars[c])
+          if (data.graph_room[e] != skip_room) kept.push_back(e);
+        ids = &kept;
+      }
+      psi[c].resize(ids->size());
+      RC_RETURN_IF_ERROR(data.psi->Affinities(g, *ids, psi[c]));
+    }
+    Distribution d;
+    if (data.calibrate_temperature) {
+      // μ per category (divided by c_i); -inf for one without exemplars.
+      Eigen::RowVectorXf mu(k);
+      for (int c = 0; c < k; ++c) {
+        mu[c] = psi[c].empty() ? kNone
+                               : static_cast<float>(
+                                     categorize::LaserCategoryScore(psi[c], data.vote) /
+                                     calibration[c]);
+      }
+      d.available = true;
+      d.p = vision::TemperatureSoftmax(mu, temperature);
+    } else {
+      for (int c = 0; c < k; ++c) {
+        for (double& v : psi[c]) v /= calibration[c];
+      }
+      RC_ASSIGN_OR_RETURN(d, categorize::LaserPartDistribution(psi, data.vote));
+    }
+    return with_shape(g, std::move(d));
+  };
+  auto room_distribution = [&](int r, int skip_room) -> Result<Distribution> {
+    std::vector<Distribution> votes;
+    for (int g : graphs_of_room[r]) {
+      RC_ASSIGN_OR_RETURN(Distribution d, lmvg_distribution(g, skip_room));
+      votes.push_back(std::move(d));
+    }
+    return categorize::SoftVote(votes, k);
+  };
+  // w of the recall balance, from the training rooms only.
+  std::vector<double> balance;
+  if (data.balance_recall) {
+    std::vector<Distribution> train;
+    std::vector<CategoryId> labels;
+    for (int r : train_rooms) {
+      RC_ASSIGN_OR_RETURN(Distribution d, room_distribution(r, r));
+      train.push_back(std::move(d));
+      labels.push_back(data.room_label[r]);
+    }
+    RC_ASSIGN_OR_RETURN(balance, FitRecallBalance(train, labels, k));
+  }
   if (stats) {
     stats->training_lmvgs = members.total();
     stats->exemplars = total;
     stats->calibration = calibration;
     stats->temperature = temperature;
+    stats->balance = balance;
   }
 
   std::vector<Distribution> out;
   for (int r : test_rooms) {
-    std::vector<Distribution> votes;
-    for (int g = 0; g < static_cast<int>(data.graph_room.size()); ++g) {
-      if (data.graph_room[g] != r) continue;
-      std::vector<std::vector<double>> psi(k);
-      for (int c = 0; c < k; ++c) {
-        psi[c].resize(exemplars[c].size());
-        RC_RETURN_IF_ERROR(data.psi->Affinities(g, exemplars[c], psi[c]));
-      }
-      Distribution d;
-      if (data.calibrate_temperature) {
-        // μ per category (divided by c_i); -inf for one without exemplars.
-        Eigen::RowVectorXf mu(k);
-        for (int c = 0; c < k; ++c) {
-          mu[c] = psi[c].empty() ? kNone
-                                 : static_cast<float>(
-                                       categorize::LaserCategoryScore(psi[c], data.vote) /
-                                       calibration[c]);
-        }
-        d.available = true;
-        d.p = vision::TemperatureSoftmax(mu, temperature);
-      } else {
-        for (int c = 0; c < k; ++c) {
-          for (double& v : psi[c]) v /= calibration[c];
-        }
-        RC_ASSIGN_OR_RETURN(d, categorize::LaserPartDistribution(psi, data.vote));
-      }
-      RC_ASSIGN_OR_RETURN(d, with_shape(g, std::move(d)));
-      votes.push_back(std::move(d));
+    RC_ASSIGN_OR_RETURN(Distribution room, room_distribution(r, -1));
+    out.push_back(balance.empty() ? std::move(room) : ApplyRecallBalance(room, balance));
+  }
+  return out;
+}
+
+Result<std::vector<double>> FitRecallBalance(const std::vector<Distribution>& rooms,
+                                             const std::vector<CategoryId>& labels, int k) {
+  if (rooms.size() != labels.size()) {
+    return InvalidArgumentError("recall balance: " + std::to_string(rooms.size()) +
+                                " distributions for " + std::to_string(labels.size()) +
+                                " labels");
+  }
+  // log p per usable room; categories with p = 0 stay at -inf.
+  std::vector<std::vector<double>> logp;
+  std::vector<CategoryId> truth;
+  std::vector<int> per_category(k, 0);
+  for (size_t r = 0; r < rooms.size(); ++r) {
+    if (labels[r] < 0 || labels[r] >= k) {
+      return InvalidArgumentError("recall balance: label " + std::to_string(labels[r]) +
+                                  " outside [0, " + std::to_string(k) + ")");
     }
-    RC_ASSIGN_OR_RETURN(Distribution room, categorize::SoftVote(votes, k));
-    out.push_back(std::move(room));
+    if (!rooms[r].available) continue;
+    if (static_cast<int>(rooms[r].p.size()) != k) {
+      return InvalidArgumentError("recall balance: a distribution over " +
+                                  std::to_string(rooms[r].p.size()) + " categories, not " +
+                                  std::to_string(k));
+    }
+    std::vector<double> l(k);
+    for (int c = 0; c < k; ++c)
+      l[c] = rooms[r].p[c] > 0 ? std::log(rooms[r].p[c])
+                               : -std::numeric_limits<double>::infinity();
+    logp.push_back(std::move(l));
+    truth.push_back(labels[r]);
+    ++per_category[labels[r]];
+  }
+  std::vector<double> b(k, 0.0);
+  auto msr = [&](const std::vector<double>& bias) {
+    std::vector<int> hit(k, 0);
+    for (size_t r = 0; r < logp.size(); ++r) {
+      int best = 0;
+      for (int c = 1; c < k; ++c)
+        if (logp[r][c] + bias[c] > logp[r][best] + bias[best]) best = c;
+      if (best == truth[r]) ++hit[truth[r]];
+    }
+    double sum = 0;
+    int rows = 0;
+    for (int c = 0; c < k; ++c) {
+      if (per_category[c] == 0) continue;
+      sum += static_cast<double>(hit[c]) / per_category[c];
+      ++rows;
+    }
+    return rows ? sum / rows : 0.0;
+  };
+  if (!logp.empty()) {
+    double current = msr(b);
+    for (int round = 0; round < 10; ++round) {
+      bool changed = false;
+      for (int c = 0; c < k; ++c) {
+        if (per_category[c] == 0) continue;  // nothing to balance it on
+        double best_b = b[c], best = current;
+        for (int step = -30; step <= 30; ++step) {
+          const double v = 0.1 * step;
+          std::vector<double> trial = b;
+          trial[c] = v;
+          const double m = msr(trial);
+          if (m > best + 1e-12 ||
+              (std::abs(m - best) <= 1e-12 && std::abs(v) < std::abs(best_b) - 1e-12)) {
+            best = m;
+            best_b = v;
+          }
+        }
+        if (best_b != b[c]) {
+          b[c] = best_b;
+          current = best;
+          changed = true;
+        }
+      }
+      if (!changed) break;
+    }
+  }
+  std::vector<double> w(k);
+  for (int c = 0; c < k; ++c) w[c] = std::exp(b[c]);
+  return w;
+}
+
+Distribution ApplyRecallBalance(const Distribution& d, const std::vector<double>& w) {
+  if (!d.available) return d;
+  Distribution out = d;
+  double sum = 0;
+  for (size_t c = 0; c < out.p.size() && c < w.size(); ++c) {
+    out.p[c] *= w[c];
+    sum += out.p[c];
+  }
+  if (sum > 0) {
+    for (double& v : out.p) v /= sum;
   }
   return out;
 }

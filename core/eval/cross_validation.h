@@ -50,13 +50,30 @@ struct LaserData {
   // distribution is multiplied by p(shape | c) of a categorize::ShapeModel
   // fitted per fold on the training LMVGs (naive Bayes). Empty = the paper.
   std::vector<lmvg::Shape> shape;
+  // Per-category weights on each room's laser distribution (p_i ∝ w_i p_i),
+  // fitted per fold on the training rooms — each scored without its own
+  // room's exemplars — to maximize their mean recall (FitRecallBalance).
+  // Off = the paper. Not in the paper: eq. (8) favours categories whose
+  // exemplars resemble everything, and Msr / Std reward equal recalls.
+  bool balance_recall = false;
 };
+
+// Log-weights b (one per category) that maximize the mean per-category
+// recall of argmax_i (log p_i + b_i) over `rooms` (true categories in
+// `labels`; unavailable rooms are skipped), by coordinate ascent over the
+// grid {-3, -2.9, …, 3}; ties keep the smaller |b_i|, so where nothing is
+// gained the distributions stay as they are (b = 0). Returns w = exp(b).
+Result<std::vector<double>> FitRecallBalance(const std::vector<Distribution>& rooms,
+                                             const std::vector<CategoryId>& labels, int k);
+// p_i ∝ w_i p_i; unavailable distributions are returned as they are.
+Distribution ApplyRecallBalance(const Distribution& d, const std::vector<double>& w);
 
 struct LaserModelStats {
   int training_lmvgs = 0;
   int exemplars = 0;
   std::vector<double> calibration;  // c_i per category (1 when off)
   double temperature = 0;           // τ when calibrate_temperature, else 0
+  std::vector<double> balance;      // w_i when balance_recall, else empty
 };
 
 // Selects a dictionary from the LMVGs of `train_rooms` and returns the laser

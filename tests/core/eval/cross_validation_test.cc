@@ -79,7 +79,60 @@ TEST(LaserCvTest, LeaveOneFlatOutNeverSeesTheHeldOutFlat) {
         EXPECT_NEAR(Sum(run->rooms[r]), 1.0, 1e-12);
       }
     }
+    // The recall balance is fitted on training rooms, whose twins may be
+    // exemplars, so it may tilt every answer of a fold — but only by its
+    // weights: the held-out room's own ψ = 1 never reaches the vote.
+    LaserData data = w.data;
+    data.balance_recall = true;
+    for (const Fold& f : *folds) {
+      LaserModelStats stats;
+      auto out = LaserTrainPredict(data, f.train, f.test, m, {}, &stats);
+      ASSERT_TRUE(out.ok()) << out.status().ToString();
+      ASSERT_EQ(stats.balance.size(), static_cast<size_t>(w.k));
+      const Distribution expected = ApplyRecallBalance(
+          {std::vector<double>(w.k, 1.0 / w.k), true}, stats.balance);
+      for (const Distribution& d : *out) {
+        ASSERT_TRUE(d.available);
+        for (int c = 0; c < w.k; ++c)
+          EXPECT_NEAR(d.p[c], expected.p[c], 1e-12) << categorize::DictionaryMethodName(m);
+      }
+    }
   }
+}
+
+TEST(RecallBalanceTest, WeightsTheCategoryAVoteFavoursDownUntilRecallsAreEqual) {
+  // Category 0 wins every room: its rooms at (0.9, 0.1), category 1's at
+  // (0.6, 0.4). Any log-weight gap in (log 1.5, log 9) separates them; the
+  // smallest on the grid is 0.5, taken on the first coordinate tried.
+  std::vector<Distribution> rooms;
+  std::vector<CategoryId> labels;
+  for (int i = 0; i < 3; ++i) {
+    rooms.push_back({{0.9, 0.1}, true});
+    labels.push_back(0);
+    rooms.push_back({{0.6, 0.4}, true});
+    labels.push_back(1);
+  }
+  rooms.push_back(Distribution::Unavailable(2));  // skipped, not counted
+  labels.push_back(1);
+  auto w = FitRecallBalance(rooms, labels, 2);
+  ASSERT_TRUE(w.ok()) << w.status().ToString();
+  ASSERT_EQ(w->size(), 2u);
+  EXPECT_NEAR(std::log((*w)[1] / (*w)[0]), 0.5, 1e-9);
+  for (size_t r = 0; r + 1 < rooms.size(); ++r) {
+    const Distribution b = ApplyRecallBalance(rooms[r], *w);
+    EXPECT_EQ(b.Map(), labels[r]) << r;
+    EXPECT_NEAR(Sum(b), 1.0, 1e-12);
+  }
+  EXPECT_FALSE(ApplyRecallBalance(rooms.back(), *w).available);
+
+  // Already balanced: nothing to gain, so every weight stays 1.
+  auto same = FitRecallBalance({{{0.9, 0.1}, true}, {{0.2, 0.8}, true}}, {0, 1}, 2);
+  ASSERT_TRUE(same.ok());
+  EXPECT_EQ(*same, (std::vector<double>{1.0, 1.0}));
+
+  EXPECT_FALSE(FitRecallBalance({{{0.5, 0.5}, true}}, {0, 1}, 2).ok());
+  EXPECT_FALSE(FitRecallBalance({{{0.5, 0.5}, true}}, {2}, 2).ok());
+  EXPECT_FALSE(FitRecallBalance({{{0.2, 0.3, 0.5}, true}}, {0}, 2).ok());
 }
 
 TEST(LaserCvTest, LeaveOneRoomOutUsesTheTwinButNotTheRoomItself) {
