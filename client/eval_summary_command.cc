@@ -83,6 +83,12 @@ int RunEvalSummarizeCommand(const std::vector<std::string>& args) {
     specs.push_back(a);
   }
   if (specs.empty()) return Usage("no draw given");
+  std::error_code ec;
+  if (!out.empty() && fs::exists(out / "predictions.tsv", ec)) {
+    return Usage("--out " + out.string() +
+                 " holds a predictions.tsv: it is a report directory of roomcat eval, and "
+                 "its report.md would be overwritten; give another directory");
+  }
 
   std::vector<eval::LabelledTable> draws;
   std::set<std::string> names;
@@ -125,7 +131,6 @@ int RunEvalSummarizeCommand(const std::vector<std::string>& args) {
   if (!rendered.ok()) return Fail(rendered.status().WithContext("--against"));
   const std::string& md = *rendered;
   if (!out.empty()) {
-    std::error_code ec;
     fs::create_directories(out, ec);
     if (ec) return Fail(InvalidArgumentError("cannot create --out " + out.string() + ": " + ec.message()));
     for (const eval::RunSummary& r : summary->runs) {

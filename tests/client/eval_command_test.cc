@@ -139,12 +139,14 @@ TEST(EvalCommandTest, OptionsAnExperimentWouldIgnoreAreRefusedByName) {
       {{"--experiment", "baselines", "--laser-temperature"}, "--laser-temperature"},
       {{"--experiment", "separability", "--laser-shape"}, "--laser-shape does not apply"},
       {{"--experiment", "dictionary", "--variants", "product"}, "--variants does not apply"},
+      {{"--experiment", "baselines", "--laser-balance"}, "--laser-balance does not apply"},
+      {{"--experiment", "normalization", "--laser-balance"}, "dictionary, tour-length and fusion"},
   };
   for (const auto& [extra, expected] : cases) {
     std::vector<std::string> args = base;
     args.insert(args.end(), extra.begin(), extra.end());
     std::string err;
-    EXPECT_EQ(RunCapturingErrors(args, &err), 2) << extra[1] << " " << extra[3];
+    EXPECT_EQ(RunCapturingErrors(args, &err), 2) << extra[1] << " " << extra.back();
     EXPECT_NE(err.find(expected), std::string::npos) << err;
   }
 }
@@ -225,6 +227,16 @@ TEST(EvalCommandTest, SummarizeJoinsTheReportsOfEachDrawAndAveragesOverDraws) {
             std::string::npos)
       << err;
   EXPECT_FALSE(fs::exists(out2));
+  // --out onto a report directory would overwrite its report.md: refused,
+  // the report left as it was.
+  const fs::path laser_report = dir.path() / "s3" / "mcabe" / "report.md";
+  const std::string before = ReadAll(laser_report);
+  EXPECT_EQ(RunCapturingErrors({"summarize", "--out", (dir.path() / "s3" / "mcabe").string(),
+                                draws[0], draws[1]},
+                               &err),
+            2);
+  EXPECT_NE(err.find("holds a predictions.tsv"), std::string::npos) << err;
+  EXPECT_EQ(ReadAll(laser_report), before);
   // Usage errors: no draw, a report directory without predictions.
   EXPECT_EQ(RunCapturingErrors({"summarize"}, &err), 2);
   EXPECT_NE(err.find("no draw given"), std::string::npos) << err;
