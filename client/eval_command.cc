@@ -52,9 +52,8 @@ constexpr char kUsage[] =
     "V]\n"
     "                    [--variants V1,V2,...] [--laser-vote mean|best]\n"
     "                    [--laser-temperature] [--laser-shape] [--laser-balance]\n"
-    "       roomcat eval summarize [--out DIR] DRAW...   (several draws "
-    "together;\n"
-    "                    see roomcat eval summarize --help)\n"
+    "       roomcat eval summarize [--out DIR] [--against CONFIG] DRAW...\n"
+    "                    several draws together; see roomcat eval summarize --help\n"
     "  Experiments (paper §7, SPEC §11):\n"
     "    tour-length  laser MCABE for each short-tour length (Table 2)\n"
     "    dictionary   greedy / AP / MCABE laser dictionaries (Table 3) and "
@@ -326,6 +325,7 @@ eval::LaserData LaserDataOf(const Args& args, const Rooms& rooms, LaserSet& set,
   d.calibrate_temperature = args.laser_temperature;
   if (args.laser_shape) d.shape = set.shapes;
   d.balance_recall = args.laser_balance;
+  d.room_group = rooms.groups;
   d.num_categories = k;
   d.room_label = rooms.labels;
   d.graph_room = set.graph_room;
@@ -584,6 +584,8 @@ int RunTourLength(const Args& args, const Rooms& rooms,
   md << Header(args, rooms, "Short-tour length (paper Table 2), laser MCABE");
   std::vector<eval::MeasuresRow> rows;
   std::ostringstream matrices;
+  std::vector<std::vector<Distribution>> runs;
+  std::vector<std::string> names;
   for (int n : args.tour_lengths) {
     auto set = BuildLaserSet(args, rooms, n, trainer, pool);
     if (!set.ok()) return Fail(set.status());
@@ -602,10 +604,15 @@ int RunTourLength(const Args& args, const Rooms& rooms,
     rows.push_back({std::to_string(n), *ms,
                     std::to_string(set->graphs.size()) + " LMVGs; " +
                         F2(set->seconds) + " s LMVGs + ψ"});
+    runs.push_back(std::move(run->rooms));
+    names.push_back("tour_" + std::to_string(n));
   }
   md << eval::MeasuresTable("short tour length", rows) << "\n"
      << matrices.str() << "Total " << Elapsed(start) << ".\n";
-  const Status s = eval::WriteTextFile(args.out / "report.md", md.str());
+  std::vector<std::pair<std::string, const std::vector<Distribution>*>> pr;
+  for (size_t i = 0; i < runs.size(); ++i) pr.emplace_back(names[i], &runs[i]);
+  Status s = WritePredictions(args.out / "predictions.tsv", rooms, categories, pr);
+  if (s.ok()) s = eval::WriteTextFile(args.out / "report.md", md.str());
   if (!s.ok()) return Fail(s);
   std::cout << md.str();
   return 0;

@@ -84,10 +84,11 @@ int RunEvalSummarizeCommand(const std::vector<std::string>& args) {
   }
   if (specs.empty()) return Usage("no draw given");
   std::error_code ec;
-  if (!out.empty() && fs::exists(out / "predictions.tsv", ec)) {
+  if (!out.empty() &&
+      (fs::exists(out / "predictions.tsv", ec) || fs::exists(out / "report.md", ec))) {
     return Usage("--out " + out.string() +
-                 " holds a predictions.tsv: it is a report directory of roomcat eval, and "
-                 "its report.md would be overwritten; give another directory");
+                 " holds a predictions.tsv or report.md: it is a report directory, and its "
+                 "report.md would be overwritten; give another directory");
   }
 
   std::vector<eval::LabelledTable> draws;
@@ -109,13 +110,17 @@ int RunEvalSummarizeCommand(const std::vector<std::string>& args) {
       if (dir.empty()) return Usage("empty report directory in '" + spec + "'");
       auto table = eval::ReadPredictions(dir);
       if (!table.ok()) return Fail(table.status());
-      const std::string label = NameOf(dir);
+      // A report directory, or a predictions.tsv named by its directory.
+      const fs::path report =
+          fs::is_directory(dir, ec) ? Trimmed(dir) : Trimmed(dir).parent_path();
+      const std::string label = NameOf(report);
+      if (label.empty()) return Usage("cannot name the report '" + dir + "'");
       if (!labels.insert(label).second) {
         return Usage("two report directories named '" + label + "' in '" +
                      spec + "': their configurations would have one name");
       }
+      if (reports.empty() && name.empty()) name = NameOf(report.parent_path());
       reports.push_back({label, std::move(*table)});
-      if (name.empty()) name = NameOf(Trimmed(dir).parent_path());
     }
     if (name.empty()) name = "draw" + std::to_string(draws.size() + 1);
     if (!names.insert(name).second) {
@@ -133,9 +138,14 @@ int RunEvalSummarizeCommand(const std::vector<std::string>& args) {
   if (!out.empty()) {
     fs::create_directories(out, ec);
     if (ec) return Fail(InvalidArgumentError("cannot create --out " + out.string() + ": " + ec.message()));
+    std::set<std::string> files;
     for (const eval::RunSummary& r : summary->runs) {
+      // Two configurations may make one file name (a/b_c, a_b/c): suffix.
+      std::string file = "pooled_" + FileSafe(r.run);
+      for (int i = 2; !files.insert(file).second; ++i)
+        file = "pooled_" + FileSafe(r.run) + "_" + std::to_string(i);
       const Status s = eval::WriteTextFile(
-          out / ("pooled_" + FileSafe(r.run) + ".svg"),
+          out / (file + ".svg"),
           eval::ConfusionSvg(r.pooled, summary->categories,
                              r.run + ", " + std::to_string(draws.size()) + " draws pooled"));
       if (!s.ok()) return Fail(s);

@@ -61,6 +61,7 @@ Result<std::unique_ptr<RoomClassifier>> MakeMozosAdaBoost(
 
 Status MozosAdaBoost::Train(const std::vector<categorize::TrainingRoom>& rooms,
                             const CategorySet& categories, ThreadPool* pool) {
+  untrimmed_retries_ = 0;
   RC_RETURN_IF_ERROR(
       ValidateTrainingRooms(rooms, categories, "mozos-adaboost"));
   // Features of the sampled scans, rooms in parallel.
@@ -118,6 +119,7 @@ Status MozosAdaBoost::Train(const std::vector<categorize::TrainingRoom>& rooms,
   std::vector<cv::Ptr<cv::ml::Boost>> models(trained.size());
   std::vector<double> signs(trained.size(), 1.0);
   std::vector<Status> train_status(trained.size());
+  std::vector<char> retried(trained.size(), 0);
   ParallelFor(pool, trained.size(), [&](std::size_t k) {
     const CategoryId c = trained[k];
     cv::Mat y(x.rows, 1, CV_32S);
@@ -146,18 +148,26 @@ Status MozosAdaBoost::Train(const std::vector<categorize::TrainingRoom>& rooms,
     train_status[k] = train(options_.weight_trim_rate);
     // On small, easily separated problems (seen with 12 rooms, one training
     // room of a category), OpenCV's weight trimming can leave a tree node
-    // with no weight and OpenCV asserts (fabs(sumw) > 0 in calcValue). Such
-    // a problem is then learned without trimming, which OpenCV handles.
+    // with no weight and OpenCV asserts (fabs(sumw) > 0 in calcValue). A
+    // problem that fails with trimming, for that or any reason, is trained
+    // again without it; if that fails too, both errors are returned.
     if (!train_status[k].ok() && options_.weight_trim_rate > 0) {
       Logger("core")->warn(
           "mozos-adaboost: '{}' failed with weight trimming {} ({}); "
           "trained again without trimming",
           categories.name(c), options_.weight_trim_rate,
           train_status[k].message());
+      const Status first = train_status[k];
       train_status[k] = train(0.0);
+      retried[k] = 1;
+      if (!train_status[k].ok()) {
+        train_status[k] = train_status[k].WithContext(
+            "without weight trimming, after failing with it (" + first.message() + ")");
+      }
     }
   });
   for (const Status& s : train_status) RC_RETURN_IF_ERROR(s);
+  untrimmed_retries_ = static_cast<int>(std::count(retried.begin(), retried.end(), 1));
 
   num_categories_ = categories.size();
   trained_ = std::move(trained);

@@ -64,6 +64,10 @@ class MozosAdaBoost : public RoomClassifier {
   // unusable). FAILED_PRECONDITION before Train.
   Result<std::vector<double>> PredictScan(const sensor::LaserScan& scan) const;
 
+  // One-vs-rest problems of the last Train that failed with weight trimming
+  // and were trained again without it.
+  int untrimmed_retries() const { return untrimmed_retries_; }
+
  private:
   // Per-scan distributions of feature rows (one model call per category
   // for all rows: OpenCV's per-call overhead dominates single rows).
@@ -75,6 +79,7 @@ class MozosAdaBoost : public RoomClassifier {
   std::vector<CategoryId> trained_;             // categories with a model
   std::vector<cv::Ptr<cv::ml::Boost>> models_;  // one per trained_ entry
   std::vector<double> signs_;                   // raw-output sign per model
+  int untrimmed_retries_ = 0;
 };
 
 }  // namespace roomcat::baselines

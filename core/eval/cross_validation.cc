@@ -48,6 +48,14 @@ Result<std::vector<Distribution>> LaserTrainPredict(
   }
   if (present.empty())
     return FailedPreconditionError("no training LMVG in this fold");
+  if (!data.room_group.empty() && data.room_group.size() != data.room_label.size()) {
+    return InvalidArgumentError("laser data has " + std::to_string(data.room_group.size()) +
+                                " fold groups for " + std::to_string(data.room_label.size()) +
+                                " rooms");
+  }
+  auto group_of = [&](int room) {
+    return data.room_group.empty() ? room : data.room_group[room];
+  };
   if (!data.shape.empty() && data.shape.size() != data.graph_room.size()) {
     return InvalidArgumentError("laser data has " + std::to_string(data.shape.size()) +
                                 " shapes for " + std::to_string(data.graph_room.size()) +
@@ -94,7 +102,8 @@ Result<std::vector<Distribution>> LaserTrainPredict(
         std::vector<double> t,
         categorize::CalibrateLaserTemperature(
             *data.psi, rows, labels, exemplars,
-            [&](learning::ElementId e) { return data.graph_room[e]; }, {data.vote}, calibration));
+            [&](learning::ElementId e) { return group_of(data.graph_room[e]); }, {data.vote},
+            calibration));
     temperature = t[0];
   }
   // p(shape | c), fitted on the training LMVGs only.
@@ -118,18 +127,18 @@ Result<std::vector<Distribution>> LaserTrainPredict(
   std::vector<std::vector<int>> graphs_of_room(data.room_label.size());
   for (int g = 0; g < static_cast<int>(data.graph_room.size()); ++g)
     graphs_of_room[data.graph_room[g]].push_back(g);
-  // The distribution of LMVG g, leaving out the exemplars of room
-  // `skip_room` (-1: none), so that a training LMVG is not scored against
-  // its own copy.
-  auto lmvg_distribution = [&](int g, int skip_room) -> Result<Distribution> {
+  // The distribution of LMVG g, leaving out the exemplars of fold group
+  // `skip_group` (-1: none), so that a training LMVG is not scored against
+  // its own copy (or its flat's).
+  auto lmvg_distribution = [&](int g, int skip_group) -> Result<Distribution> {
     std::vector<std::vector<double>> psi(k);
     std::vector<learning::ElementId> kept;
     for (int c = 0; c < k; ++c) {
       const std::vector<learning::ElementId>* ids = &exemplars[c];
-      if (skip_room >= 0) {
+      if (skip_group >= 0) {
         kept.clear();
         for (learning::ElementId e : exemplars[c])
-          if (data.graph_room[e] != skip_room) kept.push_back(e);
+          if (group_of(data.graph_room[e]) != skip_group) kept.push_back(e);
         ids = &kept;
       }
       psi[c].resize(ids->size());
@@ -155,10 +164,10 @@ Result<std::vector<Distribution>> LaserTrainPredict(
     }
     return with_shape(g, std::move(d));
   };
-  auto room_distribution = [&](int r, int skip_room) -> Result<Distribution> {
+  auto room_distribution = [&](int r, int skip_group) -> Result<Distribution> {
     std::vector<Distribution> votes;
     for (int g : graphs_of_room[r]) {
-      RC_ASSIGN_OR_RETURN(Distribution d, lmvg_distribution(g, skip_room));
+      RC_ASSIGN_OR_RETURN(Distribution d, lmvg_distribution(g, skip_group));
       votes.push_back(std::move(d));
     }
     return categorize::SoftVote(votes, k);
@@ -169,7 +178,17 @@ Result<std::vector<Distribution>> LaserTrainPredict(
     std::vector<Distribution> train;
     std::vector<CategoryId> labels;
     for (int r : train_rooms) {
-      RC_ASSIGN_OR_RETURN(Distribution d, room_distribution(r, r));
+      // A room whose own category has no exemplar outside its group can
+      // never be recalled here, whatever the weights: it says nothing
+      // about them, so it is left out (else it would pull its category's
+      // weight down).
+      const CategoryId c = data.room_label[r];
+      const bool recallable =
+          std::any_of(exemplars[c].begin(), exemplars[c].end(), [&](learning::ElementId e) {
+            return group_of(data.graph_room[e]) != group_of(r);
+          });
+      if (!recallable) continue;
+      RC_ASSIGN_OR_RETURN(Distribution d, room_distribution(r, group_of(r)));
       train.push_back(std::move(d));
       labels.push_back(data.room_label[r]);
     }
@@ -186,13 +205,17 @@ Result<std::vector<Distribution>> LaserTrainPredict(
   std::vector<Distribution> out;
   for (int r : test_rooms) {
     RC_ASSIGN_OR_RETURN(Distribution room, room_distribution(r, -1));
-    out.push_back(balance.empty() ? std::move(room) : ApplyRecallBalance(room, balance));
+    if (!balance.empty()) {
+      RC_ASSIGN_OR_RETURN(room, ApplyRecallBalance(room, balance));
+    }
+    out.push_back(std::move(room));
   }
   return out;
 }
 
 Result<std::vector<double>> FitRecallBalance(const std::vector<Distribution>& rooms,
                                              const std::vector<CategoryId>& labels, int k) {
+  if (k <= 0) return InvalidArgumentError("recall balance: no category");
   if (rooms.size() != labels.size()) {
     return InvalidArgumentError("recall balance: " + std::to_string(rooms.size()) +
                                 " distributions for " + std::to_string(labels.size()) +
@@ -271,11 +294,16 @@ Result<std::vector<double>> FitRecallBalance(const std::vector<Distribution>& ro
   return w;
 }
 
-Distribution ApplyRecallBalance(const Distribution& d, const std::vector<double>& w) {
+Result<Distribution> ApplyRecallBalance(const Distribution& d, const std::vector<double>& w) {
   if (!d.available) return d;
+  if (d.p.size() != w.size()) {
+    return InvalidArgumentError("recall balance: " + std::to_string(w.size()) +
+                                " weights for a distribution over " +
+                                std::to_string(d.p.size()) + " categories");
+  }
   Distribution out = d;
   double sum = 0;
-  for (size_t c = 0; c < out.p.size() && c < w.size(); ++c) {
+  for (size_t c = 0; c < out.p.size(); ++c) {
     out.p[c] *= w[c];
     sum += out.p[c];
   }

@@ -56,17 +56,24 @@ struct LaserData {
   // Off = the paper. Not in the paper: eq. (8) favours categories whose
   // exemplars resemble everything, and Msr / Std reward equal recalls.
   bool balance_recall = false;
+  // Per room: its fold group (the flat under leave-one-flat-out). A training
+  // LMVG scored for τ or the balance leaves out the exemplars of its whole
+  // group, as its test-time counterpart never has them. Empty = each room
+  // its own group.
+  std::vector<int> room_group;
 };
 
 // Log-weights b (one per category) that maximize the mean per-category
 // recall of argmax_i (log p_i + b_i) over `rooms` (true categories in
 // `labels`; unavailable rooms are skipped), by coordinate ascent over the
-// grid {-3, -2.9, …, 3}; ties keep the smaller |b_i|, so where nothing is
-// gained the distributions stay as they are (b = 0). Returns w = exp(b).
+// grid {-3, -2.9, …, 3}, at most 10 rounds over the categories; ties keep
+// the smaller |b_i|, so where nothing is gained the distributions stay as
+// they are (b = 0). Returns w = exp(b). A local optimum on the grid.
 Result<std::vector<double>> FitRecallBalance(const std::vector<Distribution>& rooms,
                                              const std::vector<CategoryId>& labels, int k);
 // p_i ∝ w_i p_i; unavailable distributions are returned as they are.
-Distribution ApplyRecallBalance(const Distribution& d, const std::vector<double>& w);
+// INVALID_ARGUMENT when w and p differ in size.
+Result<Distribution> ApplyRecallBalance(const Distribution& d, const std::vector<double>& w);
 
 struct LaserModelStats {
   int training_lmvgs = 0;

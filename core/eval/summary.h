@@ -5,8 +5,9 @@
 //
 // One 123-room draw decides little: its bootstrap interval is ±7–10 Msr
 // points, and two draws of the same preset can rank two methods either way.
-// Every `roomcat eval` experiment writes the per-room answers of each
-// configuration to predictions.tsv; this reads those files back, one or more
+// The dictionary, tour-length, fusion, baselines, normalization and
+// separability experiments of `roomcat eval` write the per-room answers of
+// each configuration to predictions.tsv; this reads those files back, one or more
 // report directories per draw, and gives each configuration's Msr / Acc /
 // Std per draw, their mean and standard deviation over the draws, and the
 // confusion matrix of all draws' rooms pooled.

@@ -199,9 +199,16 @@ TEST(EvalCommandTest, SummarizeJoinsTheReportsOfEachDrawAndAveragesOverDraws) {
     file[file.find('/')] = '_';
     EXPECT_TRUE(fs::exists(out / file)) << file;
   }
-  // 24 rooms pooled: each pooled matrix has 4 rooms per category.
-  EXPECT_NE(report.find("| LR | **"), std::string::npos);
-  EXPECT_NE(report.find(" 4 |\n"), std::string::npos);
+  // 24 rooms pooled: every row of the three pooled matrices has 4 rooms.
+  int rows_of_four = 0, rows = 0;
+  std::istringstream lines(report.substr(report.find("## Pooled confusion matrices")));
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("| ", 0) != 0 || line.find("**") == std::string::npos) continue;
+    ++rows;
+    if (line.size() > 4 && line.compare(line.size() - 4, 4, " 4 |") == 0) ++rows_of_four;
+  }
+  EXPECT_EQ(rows, 18) << report;
+  EXPECT_EQ(rows_of_four, 18) << report;
 
   EXPECT_NE(report.find("## Against mcabe/laser_mcabe (paired by draw)"), std::string::npos);
   EXPECT_NE(report.find("| baselines/hoc-svm | "), std::string::npos);
@@ -235,7 +242,7 @@ TEST(EvalCommandTest, SummarizeJoinsTheReportsOfEachDrawAndAveragesOverDraws) {
                                 draws[0], draws[1]},
                                &err),
             2);
-  EXPECT_NE(err.find("holds a predictions.tsv"), std::string::npos) << err;
+  EXPECT_NE(err.find("holds a predictions.tsv or report.md"), std::string::npos) << err;
   EXPECT_EQ(ReadAll(laser_report), before);
   // Usage errors: no draw, a report directory without predictions.
   EXPECT_EQ(RunCapturingErrors({"summarize"}, &err), 2);

@@ -234,6 +234,10 @@ TEST(MozosAdaBoostTest, TrainsWhenOneRoomMakesACategoryEasyToSeparate) {
   ASSERT_TRUE(clf.ok());
   const Status s = (*clf)->Train(one_hall, CategorySet::Default(), nullptr);
   ASSERT_TRUE(s.ok()) << s.ToString();
+  // The retry is what this exercises: if OpenCV stops asserting here, this
+  // says so rather than passing without reaching it. Both one-vs-rest
+  // problems are retried: with two categories they are one split.
+  EXPECT_EQ(static_cast<MozosAdaBoost*>(clf->get())->untrimmed_retries(), 2);
   std::vector<sensor::RoomSession> held_out;
   const auto test = CorridorsAndHalls(1, 77, 40, &held_out);
   for (const auto& r : test) {

@@ -89,12 +89,13 @@ TEST(LaserCvTest, LeaveOneFlatOutNeverSeesTheHeldOutFlat) {
       auto out = LaserTrainPredict(data, f.train, f.test, m, {}, &stats);
       ASSERT_TRUE(out.ok()) << out.status().ToString();
       ASSERT_EQ(stats.balance.size(), static_cast<size_t>(w.k));
-      const Distribution expected = ApplyRecallBalance(
-          {std::vector<double>(w.k, 1.0 / w.k), true}, stats.balance);
+      auto expected = ApplyRecallBalance({std::vector<double>(w.k, 1.0 / w.k), true},
+                                         stats.balance);
+      ASSERT_TRUE(expected.ok());
       for (const Distribution& d : *out) {
         ASSERT_TRUE(d.available);
         for (int c = 0; c < w.k; ++c)
-          EXPECT_NEAR(d.p[c], expected.p[c], 1e-12) << categorize::DictionaryMethodName(m);
+          EXPECT_NEAR(d.p[c], expected->p[c], 1e-12) << categorize::DictionaryMethodName(m);
       }
     }
   }
@@ -119,11 +120,14 @@ TEST(RecallBalanceTest, WeightsTheCategoryAVoteFavoursDownUntilRecallsAreEqual) 
   ASSERT_EQ(w->size(), 2u);
   EXPECT_NEAR(std::log((*w)[1] / (*w)[0]), 0.5, 1e-9);
   for (size_t r = 0; r + 1 < rooms.size(); ++r) {
-    const Distribution b = ApplyRecallBalance(rooms[r], *w);
-    EXPECT_EQ(b.Map(), labels[r]) << r;
-    EXPECT_NEAR(Sum(b), 1.0, 1e-12);
+    auto b = ApplyRecallBalance(rooms[r], *w);
+    ASSERT_TRUE(b.ok());
+    EXPECT_EQ(b->Map(), labels[r]) << r;
+    EXPECT_NEAR(Sum(*b), 1.0, 1e-12);
   }
-  EXPECT_FALSE(ApplyRecallBalance(rooms.back(), *w).available);
+  EXPECT_FALSE(ApplyRecallBalance(rooms.back(), *w)->available);
+  EXPECT_FALSE(ApplyRecallBalance(rooms[0], {1.0}).ok());  // 1 weight, 2 categories
+  EXPECT_FALSE(FitRecallBalance({}, {}, 0).ok());
 
   // Already balanced: nothing to gain, so every weight stays 1.
   auto same = FitRecallBalance({{{0.9, 0.1}, true}, {{0.2, 0.8}, true}}, {0, 1}, 2);
@@ -133,6 +137,66 @@ TEST(RecallBalanceTest, WeightsTheCategoryAVoteFavoursDownUntilRecallsAreEqual) 
   EXPECT_FALSE(FitRecallBalance({{{0.5, 0.5}, true}}, {0, 1}, 2).ok());
   EXPECT_FALSE(FitRecallBalance({{{0.5, 0.5}, true}}, {2}, 2).ok());
   EXPECT_FALSE(FitRecallBalance({{{0.2, 0.3, 0.5}, true}}, {0}, 2).ok());
+}
+
+// Four rooms per category, one LMVG each, every training LMVG an exemplar
+// (greedy). ψ within category 0 is 0.5, within category 1 0.35, across 0.4:
+// eq. (8)'s mean sends every room to category 0.
+struct BiasedLaser {
+  int rooms = 8;
+  std::unique_ptr<learning::DenseAffinityProvider> psi;
+  LaserData data;
+  explicit BiasedLaser(int poisoned = -1) {
+    std::vector<double> m(rooms * rooms);
+    for (int a = 0; a < rooms; ++a) {
+      for (int b = 0; b < rooms; ++b) {
+        const int ca = a % 2, cb = b % 2;
+        m[a * rooms + b] = a == b ? 1.0 : ca != cb ? 0.4 : ca == 0 ? 0.5 : 0.35;
+        // A poisoned room looks exactly like category 1 to everything.
+        if ((a == poisoned || b == poisoned) && a != b) m[a * rooms + b] = ca == cb ? 0.9 : 0.1;
+      }
+    }
+    psi = std::move(learning::DenseAffinityProvider::Create(rooms, m)).value();
+    data.num_categories = 2;
+    for (int r = 0; r < rooms; ++r) {
+      data.room_label.push_back(r % 2);
+      data.graph_room.push_back(r);
+    }
+    data.psi = psi.get();
+  }
+};
+
+TEST(LaserCvTest, TheRecallBalanceUndoesACategoryBiasFromTrainingRoomsOnly) {
+  BiasedLaser w;
+  LaserData plain = w.data;
+  auto before = LaserTrainPredict(plain, {0, 2, 3, 4, 5, 6, 7}, {1}, DictionaryMethod::kGreedy, {});
+  ASSERT_TRUE(before.ok());
+  EXPECT_EQ((*before)[0].Map(), 0);  // a category-1 room, called 0
+  LaserData balanced = w.data;
+  balanced.balance_recall = true;
+  LaserModelStats stats;
+  auto after = LaserTrainPredict(balanced, {0, 2, 3, 4, 5, 6, 7}, {1}, DictionaryMethod::kGreedy,
+                                 {}, &stats);
+  ASSERT_TRUE(after.ok());
+  EXPECT_EQ((*after)[0].Map(), 1);
+  ASSERT_EQ(stats.balance.size(), 2u);
+  EXPECT_GT(stats.balance[1] / stats.balance[0], 1.0);
+  // The test room's label and its ψ (poisoned) do not move the weights.
+  for (int variant = 0; variant < 2; ++variant) {
+    BiasedLaser p(variant == 1 ? 1 : -1);
+    LaserData d = p.data;
+    d.balance_recall = true;
+    if (variant == 0) d.room_label[1] = 0;
+    LaserModelStats s2;
+    ASSERT_TRUE(
+        LaserTrainPredict(d, {0, 2, 3, 4, 5, 6, 7}, {1}, DictionaryMethod::kGreedy, {}, &s2).ok());
+    EXPECT_EQ(s2.balance, stats.balance) << variant;
+  }
+  LaserData grouped = balanced;
+  grouped.room_group = {0, 1};
+  auto bad = LaserTrainPredict(grouped, {0, 2, 3, 4, 5, 6, 7}, {1}, DictionaryMethod::kGreedy, {});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("2 fold groups for 8 rooms"), std::string::npos);
 }
 
 TEST(LaserCvTest, LeaveOneRoomOutUsesTheTwinButNotTheRoomItself) {
