@@ -16,6 +16,8 @@ std::string Fmt(double v) {
 
 }  // namespace
 
+std::string Fixed2(double v) { return Fmt(v); }
+
 std::string ConfusionMarkdown(const ConfusionMatrix& m,
                               const CategorySet& categories) {
   const int k = m.num_categories();

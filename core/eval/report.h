@@ -16,6 +16,8 @@ namespace roomcat::eval {
 
 std::string ConfusionMarkdown(const ConfusionMatrix& m,
                               const CategorySet& categories);
+// v with two decimals, as every table of the reports prints it.
+std::string Fixed2(double v);
 // "Msr 61.59 %, Acc 53.66 %, Std 23.50 %".
 std::string MeasuresLine(const Measures& m);
 // "95 % interval (2000 stratified bootstrap resamples of the test rooms): Msr a–b, …".

@@ -34,22 +34,16 @@ bool EndsWith(const std::string& s, std::string_view suffix) {
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-std::string Fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", v);
-  return buf;
-}
-
+// Mean and sample sd as the paper's Msr / Std of a diagonal (one
+// computation for both); `v` is never empty here (at least one draw).
 Spread SpreadOf(const std::vector<double>& v) {
   Spread s;
   s.min = *std::min_element(v.begin(), v.end());
   s.max = *std::max_element(v.begin(), v.end());
-  for (double x : v) s.mean += x;
-  s.mean /= v.size();
-  if (v.size() > 1) {
-    double ss = 0;
-    for (double x : v) ss += (x - s.mean) * (x - s.mean);
-    s.sd = std::sqrt(ss / (v.size() - 1));
+  const Result<Measures> m = MeasuresFromDiagonal(v);
+  if (m.ok()) {
+    s.mean = m->msr;
+    s.sd = m->std;
   }
   return s;
 }
@@ -356,13 +350,13 @@ Result<std::string> DrawsSummaryMarkdown(const DrawsSummary& s,
         "confusion matrix.\n\n"
      << "| configuration | Msr | Acc | Std | Msr range | Std range | pooled "
         "Msr / Acc / Std |\n|---|---|---|---|---|---|---|\n";
-  auto pm = [](const Spread& x) { return Fmt(x.mean) + " ± " + Fmt(x.sd); };
+  auto pm = [](const Spread& x) { return Fixed2(x.mean) + " ± " + Fixed2(x.sd); };
   for (const RunSummary& r : s.runs) {
     md << "| " << r.run << " | " << pm(r.msr) << " | " << pm(r.acc) << " | "
-       << pm(r.std) << " | " << Fmt(r.msr.min) << "–" << Fmt(r.msr.max)
-       << " | " << Fmt(r.std.min) << "–" << Fmt(r.std.max) << " | "
-       << Fmt(r.pooled_measures.msr) << " / " << Fmt(r.pooled_measures.acc)
-       << " / " << Fmt(r.pooled_measures.std) << " |\n";
+       << pm(r.std) << " | " << Fixed2(r.msr.min) << "–" << Fixed2(r.msr.max)
+       << " | " << Fixed2(r.std.min) << "–" << Fixed2(r.std.max) << " | "
+       << Fixed2(r.pooled_measures.msr) << " / " << Fixed2(r.pooled_measures.acc)
+       << " / " << Fixed2(r.pooled_measures.std) << " |\n";
   }
   md << "\n## Per draw (Msr / Std)\n\n| configuration |";
   for (const std::string& d : s.draws) md << " " << d << " |";
@@ -372,7 +366,7 @@ Result<std::string> DrawsSummaryMarkdown(const DrawsSummary& s,
   for (const RunSummary& r : s.runs) {
     md << "| " << r.run << " |";
     for (const Measures& m : r.per_draw)
-      md << " " << Fmt(m.msr) << " / " << Fmt(m.std) << " |";
+      md << " " << Fixed2(m.msr) << " / " << Fixed2(m.std) << " |";
     md << "\n";
   }
   if (!paired.empty()) {
@@ -381,7 +375,7 @@ Result<std::string> DrawsSummaryMarkdown(const DrawsSummary& s,
           "| configuration | Δ Msr | draws with higher Msr | Δ Std | draws "
           "with lower Std |\n|---|---|---|---|---|\n";
     auto signed_pm = [](const Spread& x) {
-      return (x.mean > 0 ? "+" : "") + Fmt(x.mean) + " ± " + Fmt(x.sd);
+      return (x.mean > 0 ? "+" : "") + Fixed2(x.mean) + " ± " + Fixed2(x.sd);
     };
     for (const PairedDifference& d : paired) {
       md << "| " << d.run << " | " << signed_pm(d.msr) << " | "
