@@ -676,6 +676,28 @@ int RunFusion(const Args& args, const Rooms& rooms,
                     : (!fused_inner.ok() ? fused_inner.status()
                                          : fused_default.status()));
   }
+  // The inner-CV answer reweighted by its fold's fused recall balance.
+  std::vector<Distribution> fused_balanced;
+  std::vector<double> mean_log_balance(k, 0.0);
+  int balanced_rooms = 0;
+  for (size_t r = 0; r < fused_inner->size(); ++r) {
+    const std::vector<double>& b = inner->room_balance[r];
+    if (b.empty()) {
+      fused_balanced.push_back((*fused_inner)[r]);
+      continue;
+    }
+    auto d = categorize::ApplyRecallBalance((*fused_inner)[r], b);
+    if (!d.ok()) return Fail(d.status());
+    fused_balanced.push_back(std::move(*d));
+    for (int c = 0; c < k; ++c) mean_log_balance[c] += std::log(b[c]);
+    ++balanced_rooms;
+  }
+  std::string balance_note = "honest: the fused answers' recall balance of the inner CV, per outer "
+                             "fold; mean log w";
+  for (int c = 0; c < k; ++c) {
+    balance_note += (c ? ", " : " ") + categories.abbrev(c) + " " +
+                    F2(balanced_rooms ? mean_log_balance[c] / balanced_rooms : 0.0);
+  }
   std::ostringstream md;
   md << Header(args, rooms,
                "Laser, vision and fusion (paper Tables 5-7, Figs. 14, 15)")
@@ -715,6 +737,10 @@ int RunFusion(const Args& args, const Rooms& rooms,
                 std::to_string(inner->inner_folds_run) +
                 " inner folds in all; w mean " + F2(wmean) + ", range " +
                 F2(wmin) + "-" + F2(wmax));
+  }
+  if (s.ok()) {
+    s = add(fused_balanced, "fusion_inner_cv_balanced.svg",
+            "Fused, w by inner CV + fused recall balance", balance_note);
   }
   if (s.ok()) {
     s = add(*fused_default, "fusion_default_w.svg",
@@ -757,7 +783,8 @@ int RunFusion(const Args& args, const Rooms& rooms,
     s = WritePredictions(args.out / "predictions.tsv", rooms, categories,
                          {{"laser", &laser->rooms},
                           {"vision", &vision->rooms},
-                          {"fused_inner", &*fused_inner}});
+                          {"fused_inner", &*fused_inner},
+                          {"fused_inner_balanced", &fused_balanced}});
   }
   if (s.ok()) s = eval::WriteTextFile(args.out / "report.md", md.str());
   if (!s.ok()) return Fail(s);

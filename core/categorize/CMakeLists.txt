@@ -2,6 +2,7 @@ roomcat_core_library(roomcat_core_categorize
   SOURCES
     distribution.cc
     model.cc
+    recall_balance.cc
     shape_model.cc
     trainer.cc
   DEPS

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/categorize/distribution.h"
+#include "core/categorize/recall_balance.h"
 #include "core/categorize/trainer.h"
 #include "core/common/status.h"
 #include "core/common/thread_pool.h"
@@ -52,7 +53,8 @@ struct LaserData {
   std::vector<lmvg::Shape> shape;
   // Per-category weights on each room's laser distribution (p_i ∝ w_i p_i),
   // fitted per fold on the training rooms — each scored without its own
-  // room's exemplars — to maximize their mean recall (FitRecallBalance).
+  // room's exemplars — to maximize their mean recall
+  // (categorize::FitRecallBalance).
   // Off = the paper. Not in the paper: eq. (8) favours categories whose
   // exemplars resemble everything, and Msr / Std reward equal recalls.
   bool balance_recall = false;
@@ -62,18 +64,6 @@ struct LaserData {
   // its own group.
   std::vector<int> room_group;
 };
-
-// Log-weights b (one per category) that maximize the mean per-category
-// recall of argmax_i (log p_i + b_i) over `rooms` (true categories in
-// `labels`; unavailable rooms are skipped), by coordinate ascent over the
-// grid {-3, -2.9, …, 3}, at most 10 rounds over the categories; ties keep
-// the smaller |b_i|, so where nothing is gained the distributions stay as
-// they are (b = 0). Returns w = exp(b). A local optimum on the grid.
-Result<std::vector<double>> FitRecallBalance(const std::vector<Distribution>& rooms,
-                                             const std::vector<CategoryId>& labels, int k);
-// p_i ∝ w_i p_i; unavailable distributions are returned as they are.
-// INVALID_ARGUMENT when w and p differ in size.
-Result<Distribution> ApplyRecallBalance(const Distribution& d, const std::vector<double>& w);
 
 struct LaserModelStats {
   int training_lmvgs = 0;

@@ -91,6 +91,8 @@ Result<InnerCvWeights> ChooseWeightsByInnerCv(
   InnerCvWeights out;
   out.fold_weight.assign(folds.size(), 0);
   out.room_weight.assign(laser.room_label.size(), 0);
+  out.fold_balance.assign(folds.size(), {});
+  out.room_balance.assign(laser.room_label.size(), {});
   RC_ASSIGN_OR_RETURN(
       out.inner_folds_run,
       ForEachOuterFold(
@@ -112,8 +114,21 @@ Result<InnerCvWeights> ChooseWeightsByInnerCv(
             }
             RC_ASSIGN_OR_RETURN(std::vector<WeightPoint> sweep,
                                 SweepWeights(l, v, laser.room_label, scored, k, weights.step));
-            out.fold_weight[f] = BestWeight(sweep).w;
-            for (int r : outer.test) out.room_weight[r] = out.fold_weight[f];
+            const double w = BestWeight(sweep).w;
+            std::vector<Distribution> fused;
+            std::vector<CategoryId> labels;
+            for (int r : scored) {
+              RC_ASSIGN_OR_RETURN(Distribution d, categorize::Fuse(l[r], v[r], w));
+              fused.push_back(std::move(d));
+              labels.push_back(laser.room_label[r]);
+            }
+            RC_ASSIGN_OR_RETURN(std::vector<double> balance, categorize::FitRecallBalance(fused, labels, k));
+            out.fold_weight[f] = w;
+            for (int r : outer.test) {
+              out.room_weight[r] = w;
+              out.room_balance[r] = balance;
+            }
+            out.fold_balance[f] = std::move(balance);
             return Status::Ok();
           },
           progress));

@@ -54,14 +54,22 @@ Result<std::vector<Distribution>> FuseAll(
 struct InnerCvWeights {
   std::vector<double> fold_weight;  // per outer fold
   std::vector<double> room_weight;  // per room (its outer fold's w)
+  // The recall balance of the fused answers (FitRecallBalance on the inner
+  // predictions fused at the fold's w): per outer fold, and per room (its
+  // outer fold's; empty for a room no fold tests).
+  std::vector<std::vector<double>> fold_balance;
+  std::vector<std::vector<double>> room_balance;
   int64_t inner_folds_run = 0;
 };
 
 // For every outer fold: inner leave-one-group-out over its training rooms
 // (laser: a dictionary from the inner training rooms; vision: the greedy
 // dictionary without the outer and inner held-out groups, τ of the outer
-// fold), then w = BestWeight of the inner predictions. The outer test rooms
-// are never scored while w is chosen.
+// fold), then w = BestWeight of the inner predictions, then the recall
+// balance of those inner predictions fused at w (ApplyRecallBalance on the
+// fused answer of an outer test room: the laser balance's idea applied after
+// the pool, so that it also undoes vision's category bias). The outer test
+// rooms are never scored while w or the balance is chosen.
 Result<InnerCvWeights> ChooseWeightsByInnerCv(
     const LaserData& laser, const VisionData& vision,
     const VisionNeighbours& nn, const std::vector<int>& group_of_room,

@@ -89,7 +89,7 @@ TEST(LaserCvTest, LeaveOneFlatOutNeverSeesTheHeldOutFlat) {
       auto out = LaserTrainPredict(data, f.train, f.test, m, {}, &stats);
       ASSERT_TRUE(out.ok()) << out.status().ToString();
       ASSERT_EQ(stats.balance.size(), static_cast<size_t>(w.k));
-      auto expected = ApplyRecallBalance({std::vector<double>(w.k, 1.0 / w.k), true},
+      auto expected = categorize::ApplyRecallBalance({std::vector<double>(w.k, 1.0 / w.k), true},
                                          stats.balance);
       ASSERT_TRUE(expected.ok());
       for (const Distribution& d : *out) {
@@ -99,44 +99,6 @@ TEST(LaserCvTest, LeaveOneFlatOutNeverSeesTheHeldOutFlat) {
       }
     }
   }
-}
-
-TEST(RecallBalanceTest, WeightsTheCategoryAVoteFavoursDownUntilRecallsAreEqual) {
-  // Category 0 wins every room: its rooms at (0.9, 0.1), category 1's at
-  // (0.6, 0.4). Any log-weight gap in (log 1.5, log 9) separates them; the
-  // smallest on the grid is 0.5, taken on the first coordinate tried.
-  std::vector<Distribution> rooms;
-  std::vector<CategoryId> labels;
-  for (int i = 0; i < 3; ++i) {
-    rooms.push_back({{0.9, 0.1}, true});
-    labels.push_back(0);
-    rooms.push_back({{0.6, 0.4}, true});
-    labels.push_back(1);
-  }
-  rooms.push_back(Distribution::Unavailable(2));  // skipped, not counted
-  labels.push_back(1);
-  auto w = FitRecallBalance(rooms, labels, 2);
-  ASSERT_TRUE(w.ok()) << w.status().ToString();
-  ASSERT_EQ(w->size(), 2u);
-  EXPECT_NEAR(std::log((*w)[1] / (*w)[0]), 0.5, 1e-9);
-  for (size_t r = 0; r + 1 < rooms.size(); ++r) {
-    auto b = ApplyRecallBalance(rooms[r], *w);
-    ASSERT_TRUE(b.ok());
-    EXPECT_EQ(b->Map(), labels[r]) << r;
-    EXPECT_NEAR(Sum(*b), 1.0, 1e-12);
-  }
-  EXPECT_FALSE(ApplyRecallBalance(rooms.back(), *w)->available);
-  EXPECT_FALSE(ApplyRecallBalance(rooms[0], {1.0}).ok());  // 1 weight, 2 categories
-  EXPECT_FALSE(FitRecallBalance({}, {}, 0).ok());
-
-  // Already balanced: nothing to gain, so every weight stays 1.
-  auto same = FitRecallBalance({{{0.9, 0.1}, true}, {{0.2, 0.8}, true}}, {0, 1}, 2);
-  ASSERT_TRUE(same.ok());
-  EXPECT_EQ(*same, (std::vector<double>{1.0, 1.0}));
-
-  EXPECT_FALSE(FitRecallBalance({{{0.5, 0.5}, true}}, {0, 1}, 2).ok());
-  EXPECT_FALSE(FitRecallBalance({{{0.5, 0.5}, true}}, {2}, 2).ok());
-  EXPECT_FALSE(FitRecallBalance({{{0.2, 0.3, 0.5}, true}}, {0}, 2).ok());
 }
 
 // Four rooms per category, one LMVG each, every training LMVG an exemplar
@@ -483,9 +445,9 @@ TEST(FusionEvalTest, InnerCvWeightIgnoresTheOuterTestRoom) {
         ld, vd, *nn, groups, *folds, run->temperature,
         DictionaryMethod::kGreedy, {}, {.step = 0.05}, nullptr);
     EXPECT_TRUE(inner.ok()) << inner.status().ToString();
-    return inner->fold_weight;
+    return std::make_pair(inner->fold_weight, inner->fold_balance);
   };
-  const std::vector<double> base = weights_for(w.data, v);
+  const auto base = weights_for(w.data, v);
   // Poison room 0 (fold 0's test room): ψ row/column and parts.
   std::vector<double> m(w.rooms * w.rooms);
   for (int a = 0; a < w.rooms; ++a) {
@@ -503,8 +465,44 @@ TEST(FusionEvalTest, InnerCvWeightIgnoresTheOuterTestRoom) {
   for (int i = 0; i < static_cast<int>(vd.part_room.size()); ++i) {
     if (vd.part_room[i] == 0) vd.parts.row(i).setConstant(100.0f);
   }
-  const std::vector<double> after = weights_for(ld, vd);
-  EXPECT_DOUBLE_EQ(base[0], after[0]);
+  const auto after = weights_for(ld, vd);
+  EXPECT_DOUBLE_EQ(base.first[0], after.first[0]);
+  ASSERT_EQ(base.second[0].size(), 3u);
+  EXPECT_EQ(base.second[0], after.second[0]);
+}
+
+TEST(FusionEvalTest, TheFusedRecallBalanceUndoesALaserBiasThatVisionCannotFix) {
+  // BiasedLaser's eq. (8) calls every room category 0; vision's parts are
+  // all alike, so its votes are flat and the pool keeps the laser's bias.
+  // The balance fitted on each fold's inner predictions raises category 1.
+  BiasedLaser b;
+  VisionData v = RandomVision(b.rooms, 1, 2, 2, 5);
+  v.room_label = b.data.room_label;
+  v.parts.setZero();
+  std::vector<std::string> names;
+  for (int r = 0; r < b.rooms; ++r) names.push_back(std::to_string(r));
+  const std::vector<int> groups = GroupsOf(names, FoldScheme::kLeaveOneRoomOut);
+  auto folds = MakeFolds(groups);
+  ASSERT_TRUE(folds.ok());
+  auto nn = VisionNeighbours::Compute(v, groups, nullptr);
+  ASSERT_TRUE(nn.ok());
+  auto vision = VisionCrossValidate(v, *nn, groups, *folds, nullptr);
+  ASSERT_TRUE(vision.ok()) << vision.status().ToString();
+  auto laser = LaserCrossValidate(b.data, *folds, DictionaryMethod::kGreedy, {}, nullptr);
+  ASSERT_TRUE(laser.ok());
+  auto inner = ChooseWeightsByInnerCv(b.data, v, *nn, groups, *folds, vision->temperature,
+                                      DictionaryMethod::kGreedy, {}, {.step = 0.05}, nullptr);
+  ASSERT_TRUE(inner.ok()) << inner.status().ToString();
+  auto fused = FuseAll(laser->rooms, vision->rooms, inner->room_weight);
+  ASSERT_TRUE(fused.ok());
+  for (int r = 0; r < b.rooms; ++r) {
+    ASSERT_EQ(inner->room_balance[r].size(), 2u) << r;
+    EXPECT_GT(inner->room_balance[r][1], inner->room_balance[r][0]) << r;
+    EXPECT_EQ((*fused)[r].Map(), 0) << r;
+    auto balanced = categorize::ApplyRecallBalance((*fused)[r], inner->room_balance[r]);
+    ASSERT_TRUE(balanced.ok());
+    EXPECT_EQ(balanced->Map(), b.data.room_label[r]) << r;
+  }
 }
 
 }  // namespace

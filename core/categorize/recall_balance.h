@@ -1,0 +1,34 @@
+#ifndef ROOMCAT_CORE_CATEGORIZE_RECALL_BALANCE_H_
+#define ROOMCAT_CORE_CATEGORIZE_RECALL_BALANCE_H_
+
+// The recall balance (not in the paper): per-category weights on a room's
+// distribution, p_i ∝ w_i p_i, fitted on training rooms to maximize their
+// mean per-category recall. Eq. (8) favours categories whose exemplars
+// resemble everything, and Msr / Std reward equal recalls
+// (tests/eval/RESULTS.md, "Ten more draws"). Used by the evaluation (per
+// fold, `--laser-balance`, and after the fusion pool) and by training (the
+// dictionary's laser balance, `laser { balance: true }`).
+
+#include <vector>
+
+#include "core/categorize/distribution.h"
+#include "core/common/status.h"
+
+namespace roomcat::categorize {
+
+// Log-weights b (one per category) that maximize the mean per-category
+// recall of argmax_i (log p_i + b_i) over `rooms` (true categories in
+// `labels`; unavailable rooms are skipped), by coordinate ascent over the
+// grid {-3, -2.9, …, 3}, at most 10 rounds over the categories; ties keep
+// the smaller |b_i|, so where nothing is gained the distributions stay as
+// they are (b = 0). Returns w = exp(b). A local optimum on the grid.
+Result<std::vector<double>> FitRecallBalance(const std::vector<Distribution>& rooms,
+                                             const std::vector<CategoryId>& labels, int k);
+
+// p_i ∝ w_i p_i; unavailable distributions are returned as they are.
+// INVALID_ARGUMENT when w and p differ in size.
+Result<Distribution> ApplyRecallBalance(const Distribution& d, const std::vector<double>& w);
+
+}  // namespace roomcat::categorize
+
+#endif  // ROOMCAT_CORE_CATEGORIZE_RECALL_BALANCE_H_
