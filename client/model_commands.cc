@@ -140,8 +140,16 @@ int RunTrain(const std::vector<std::string>& args) {
             << report.laser_temperature_mean << " mean vote, " << report.laser_temperature_best
             << " best vote); " << report.vision_parts
             << " parts of " << report.images << " images -> " << report.vision_exemplars
-            << " vision exemplars (temperature " << report.temperature << ")\n"
-            << "wrote " << out_path << " (" << bytes.size() << " bytes)\n";
+            << " vision exemplars (temperature " << report.temperature << ")\n";
+  if (const std::vector<double>* b =
+          model->laser_balance_for(categorize::LaserVote::kMean, /*temperature=*/false)) {
+    std::cout << "laser recall balance (laser.balance), mean vote:";
+    for (int c = 0; c < categories.size(); ++c) {
+      std::cout << (c ? ", " : " ") << categories.abbrev(c) << " " << (*b)[c];
+    }
+    std::cout << "\n";
+  }
+  std::cout << "wrote " << out_path << " (" << bytes.size() << " bytes)\n";
   return kExitOk;
 }
 

@@ -106,6 +106,7 @@ void ApplyDefaults(v1::ServerOptions* o) {
   if (!l->has_node_keep_fraction()) l->set_node_keep_fraction(1.0 / 3.0);
   if (!l->has_vote()) l->set_vote("mean");
   if (!l->has_temperature()) l->set_temperature(false);
+  if (!l->has_balance()) l->set_balance(false);
 
   auto* v = o->mutable_vision();
   if (!v->has_resize_width()) v->set_resize_width(500);
@@ -236,6 +237,7 @@ categorize::RuntimeOptions RuntimeOptionsFrom(const v1::ServerOptions& o) {
   // Validated by ValidateServerOptions; an unset value stays the mean.
   if (auto vote = categorize::ParseLaserVote(o.laser().vote()); vote.ok()) r.laser_vote = *vote;
   r.laser_temperature = o.laser().temperature();
+  r.laser_balance = o.laser().balance();
   r.vision.target_width = o.vision().resize_width();
   r.vision.filter.min_diagonal_fraction = o.vision().min_diagonal_fraction();
   r.vision.filter.min_side_ratio = o.vision().min_side_ratio();

@@ -337,7 +337,8 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
 
   void QueueProgressLocked(bool final) {
     if (finished_) return;
-    auto answer = votes_->Answer(dictionary_->runtime->model().laser_weight);
+    auto answer = votes_->Answer(dictionary_->runtime->model().laser_weight,
+                                 dictionary_->runtime->laser_balance());
     if (!answer.ok()) {
       FinishLocked(ToGrpcStatus(answer.status()));
       return;

@@ -72,6 +72,16 @@ Result<Distribution> LaserPartDistribution(const std::vector<std::vector<double>
   return d;
 }
 
+Result<Distribution> LaserVoteDistribution(const std::vector<std::vector<double>>& psi,
+                                           LaserVote vote, double temperature) {
+  if (temperature == 0) return LaserPartDistribution(psi, vote);
+  std::vector<double> mu(psi.size(), -INFINITY);
+  for (std::size_t c = 0; c < psi.size(); ++c) {
+    if (!psi[c].empty()) mu[c] = LaserCategoryScore(psi[c], vote);
+  }
+  return Softmax(mu, temperature);
+}
+
 Result<Distribution> SoftVote(const std::vector<Distribution>& parts, int num_categories) {
   if (num_categories <= 0) return InvalidArgumentError("soft vote over zero categories");
   std::vector<double> sum(num_categories, 0.0);

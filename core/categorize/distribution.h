@@ -46,6 +46,12 @@ double LaserCategoryScore(const std::vector<double>& psi, LaserVote vote);
 Result<Distribution> LaserPartDistribution(const std::vector<std::vector<double>>& psi,
                                            LaserVote vote = LaserVote::kMean);
 
+// One part's laser distribution as the runtime computes it: eq. (8)
+// (LaserPartDistribution) when `temperature` is 0, else softmax(μ/τ) of the
+// μ_i of LaserCategoryScore, where a category without exemplars gets P = 0.
+Result<Distribution> LaserVoteDistribution(const std::vector<std::vector<double>>& psi,
+                                           LaserVote vote, double temperature);
+
 // The soft majority vote: each available part distribution votes with its
 // probabilities; the room's distribution is the normalized sum. No available
 // part gives an unavailable distribution.

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <utility>
 
+#include "core/categorize/recall_balance.h"
 #include "core/common/options.h"
-
 #include "core/laser/vocabulary_proto.h"
 #include "core/lmvg/lmvg_proto.h"
 #include "core/vision/sensor_image_adapter.h"
@@ -18,6 +18,13 @@ bool RoomModel::has_vision() const {
     if (e.rows() > 0) return true;
   }
   return false;
+}
+
+const std::vector<double>* RoomModel::laser_balance_for(LaserVote vote, bool temperature) const {
+  for (const LaserBalance& b : laser_balance) {
+    if (b.vote == vote && b.temperature == temperature) return &b.weight;
+  }
+  return nullptr;
 }
 
 Result<RoomModel> ModelFromProto(const v1::Dictionary& d) {
@@ -79,6 +86,29 @@ Result<RoomModel> ModelFromProto(const v1::Dictionary& d) {
   }
   m.laser_temperature_mean = d.laser_temperature_mean_vote();
   m.laser_temperature_best = d.laser_temperature_best_vote();
+  for (int i = 0; i < d.laser_recall_balance_size(); ++i) {
+    const v1::LaserRecallBalance& b = d.laser_recall_balance(i);
+    const std::string where = "dictionary laser_recall_balance[" + std::to_string(i) + "]";
+    auto vote = ParseLaserVote(b.vote());
+    if (!vote.ok()) return vote.status().WithContext(where);
+    if (b.weight_size() != m.categories.size()) {
+      return InvalidArgumentError(where + " has " + std::to_string(b.weight_size()) +
+                                  " weights for " + std::to_string(m.categories.size()) +
+                                  " categories");
+    }
+    for (int c = 0; c < b.weight_size(); ++c) {
+      if (!(b.weight(c) > 0) || !std::isfinite(b.weight(c))) {
+        return InvalidArgumentError(where + " weight of " + m.categories.name(c) + " = " +
+                                    std::to_string(b.weight(c)) +
+                                    "; it must be finite and > 0");
+      }
+    }
+    if (m.laser_balance_for(*vote, b.temperature()) != nullptr) {
+      return InvalidArgumentError(where + " repeats the " + b.vote() + " vote with temperature " +
+                                  (b.temperature() ? "on" : "off"));
+    }
+    m.laser_balance.push_back({*vote, b.temperature(), {b.weight().begin(), b.weight().end()}});
+  }
   m.training_sessions.assign(d.training_sessions().begin(), d.training_sessions().end());
   std::sort(m.training_sessions.begin(), m.training_sessions.end());
   m.training_sessions.erase(std::unique(m.training_sessions.begin(), m.training_sessions.end()),
@@ -112,6 +142,12 @@ v1::Dictionary ModelToProto(const RoomModel& m) {
   d.set_laser_weight(m.laser_weight);
   d.set_laser_temperature_mean_vote(m.laser_temperature_mean);
   d.set_laser_temperature_best_vote(m.laser_temperature_best);
+  for (const LaserBalance& b : m.laser_balance) {
+    auto* out = d.add_laser_recall_balance();
+    out->set_vote(LaserVoteName(b.vote));
+    out->set_temperature(b.temperature);
+    for (double w : b.weight) out->add_weight(w);
+  }
   for (const std::string& id : m.training_sessions) d.add_training_sessions(id);
   return d;
 }
@@ -138,6 +174,19 @@ Result<std::shared_ptr<const ModelRuntime>> ModelRuntime::Create(
         LaserVoteName(options.laser_vote) +
         " vote (it was trained before laser τ was calibrated): retrain it, or turn "
         "laser.temperature off");
+  }
+  if (options.laser_balance && rt->model_->has_laser()) {
+    const std::vector<double>* b =
+        rt->model_->laser_balance_for(options.laser_vote, options.laser_temperature);
+    if (b == nullptr) {
+      return FailedPreconditionError(
+          std::string("the laser recall balance is on, but the dictionary has none for the ") +
+          LaserVoteName(options.laser_vote) + " vote with laser.temperature " +
+          (options.laser_temperature ? "on" : "off") +
+          " (it was trained before the balance was fitted): retrain it, or turn "
+          "laser.balance off");
+    }
+    rt->laser_balance_ = *b;
   }
   if (rt->model_->has_vision()) {
     RC_ASSIGN_OR_RETURN(auto extractor, vision::CreateFeatureExtractor(options.features));
@@ -172,14 +221,9 @@ Result<Distribution> ModelRuntime::LaserVote(const lmvg::Graph& graph) const {
   for (std::size_t i = 0; i < psi.size(); ++i) {
     by_category[model_->laser_categories[i]].push_back(psi[i]);
   }
-  if (options_.laser_temperature) {
-    std::vector<double> mu(k, -INFINITY);  // a category without exemplar: P = 0
-    for (int c = 0; c < k; ++c) {
-      if (!by_category[c].empty()) mu[c] = LaserCategoryScore(by_category[c], options_.laser_vote);
-    }
-    return Softmax(mu, model_->laser_temperature(options_.laser_vote));
-  }
-  return LaserPartDistribution(by_category, options_.laser_vote);
+  return LaserVoteDistribution(
+      by_category, options_.laser_vote,
+      options_.laser_temperature ? model_->laser_temperature(options_.laser_vote) : 0.0);
 }
 
 Result<Distribution> ModelRuntime::VisionVote(const sensor::Image& image) const {
@@ -191,9 +235,13 @@ Result<Distribution> ModelRuntime::VisionVote(const sensor::Image& image) const 
   return Distribution{std::move(p), true};
 }
 
-Result<RoomAnswer> SessionVotes::Answer(double laser_weight) const {
+Result<RoomAnswer> SessionVotes::Answer(double laser_weight,
+                                        const std::vector<double>& laser_balance) const {
   RoomAnswer a;
   RC_ASSIGN_OR_RETURN(a.laser, SoftVote(laser_, k_));
+  if (!laser_balance.empty()) {
+    RC_ASSIGN_OR_RETURN(a.laser, ApplyRecallBalance(a.laser, laser_balance));
+  }
   RC_ASSIGN_OR_RETURN(a.vision, SoftVote(vision_, k_));
   RC_ASSIGN_OR_RETURN(a.fused, Fuse(a.laser, a.vision, laser_weight));
   a.lmvgs = static_cast<int>(laser_.size());
@@ -216,7 +264,7 @@ Result<RoomAnswer> CategorizeSession(const ModelRuntime& runtime,
       votes.AddVision(*d);
     }
   }
-  return votes.Answer(runtime.model().laser_weight);
+  return votes.Answer(runtime.model().laser_weight, runtime.laser_balance());
 }
 
 }  // namespace roomcat::categorize

@@ -26,6 +26,15 @@
 
 namespace roomcat::categorize {
 
+// The laser recall balance of one vote rule: per-category weights on a
+// room's laser distribution (p_c ∝ w_c p_c, categorize::ApplyRecallBalance),
+// fitted at training on the training rooms' distributions under that rule.
+struct LaserBalance {
+  LaserVote vote = LaserVote::kMean;
+  bool temperature = false;    // softmax(μ/τ) on (RuntimeOptions::laser_temperature)
+  std::vector<double> weight;  // one per category, > 0
+};
+
 struct RoomModel {
   CategorySet categories;
   laser::Vocabulary vocabulary;
@@ -38,6 +47,10 @@ struct RoomModel {
   // training (0: not calibrated). Used only with RuntimeOptions::laser_temperature.
   double laser_temperature_mean = 0;
   double laser_temperature_best = 0;
+  // One per vote rule the trainer could fit (mean / best vote, τ off / on);
+  // empty for dictionaries trained before the balance was. Used only with
+  // RuntimeOptions::laser_balance.
+  std::vector<LaserBalance> laser_balance;
   // Session ids of the rooms learned from (sorted, unique): what an
   // incremental retrain has already seen.
   std::vector<std::string> training_sessions;
@@ -47,6 +60,8 @@ struct RoomModel {
     return vote == LaserVote::kBest ? laser_temperature_best : laser_temperature_mean;
   }
   bool has_vision() const;
+  // The balance of a rule; nullptr when the dictionary has none for it.
+  const std::vector<double>* laser_balance_for(LaserVote vote, bool temperature) const;
 };
 
 Result<RoomModel> ModelFromProto(const v1::Dictionary& dictionary);
@@ -66,6 +81,11 @@ struct RuntimeOptions {
   // eq. (8)'s μ_i / Σ μ_j: laser votes with a confidence learned the way
   // vision's is (tests/eval/RESULTS.md, "--laser-temperature"). Off = paper.
   bool laser_temperature = false;
+  // Each room's laser distribution weighted per category by the
+  // dictionary's recall balance for this rule (laser_vote,
+  // laser_temperature), before fusion. Not in the paper: it evens out
+  // eq. (8)'s category bias (tests/eval/RESULTS.md, "--laser-balance").
+  bool laser_balance = false;
   Status Validate() const;
 };
 
@@ -82,6 +102,8 @@ class ModelRuntime {
   const RoomModel& model() const { return *model_; }
   const RuntimeOptions& options() const { return options_; }
   int num_categories() const { return model_->categories.size(); }
+  // The recall balance applied to a room's laser distribution (empty: none).
+  const std::vector<double>& laser_balance() const { return laser_balance_; }
 
   // The LMVGs of a session's scans, one per short tour.
   Result<std::vector<laser::TourLmvg>> Lmvgs(const sensor::RoomSession& session) const;
@@ -99,6 +121,7 @@ class ModelRuntime {
 
   std::shared_ptr<const RoomModel> model_;
   RuntimeOptions options_;
+  std::vector<double> laser_balance_;
   std::vector<matching::HashedGraph> hashed_exemplars_;
   std::unique_ptr<matching::BatchMatcher> matcher_;  // thread-safe, caches ψ
   std::optional<vision::VisionPartExtractor> vision_;
@@ -119,7 +142,10 @@ class SessionVotes {
   explicit SessionVotes(int num_categories) : k_(num_categories) {}
   void AddLaser(const Distribution& d) { laser_.push_back(d); }
   void AddVision(const Distribution& d) { vision_.push_back(d); }
-  Result<RoomAnswer> Answer(double laser_weight) const;
+  // The room's laser distribution is the soft vote of its LMVGs, weighted by
+  // `laser_balance` when that is not empty; then the pool of eq. (9).
+  Result<RoomAnswer> Answer(double laser_weight,
+                            const std::vector<double>& laser_balance = {}) const;
 
  private:
   int k_;

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <string_view>
 
+#include "core/categorize/recall_balance.h"
 #include "core/common/logging.h"
 #include "core/common/options.h"
 #include "core/laser/scan_view.h"
@@ -297,6 +299,44 @@ Status CheckRooms(const std::vector<TrainingRoom>& rooms, const CategorySet& cat
   return Status::Ok();
 }
 
+// Every category's exemplars in one list, with their category and room, to
+// score training LMVGs against the exemplars of other rooms only.
+class ExemplarsOutsideOwnRoom {
+ public:
+  ExemplarsOutsideOwnRoom(const std::vector<std::vector<learning::ElementId>>& exemplars,
+                          const std::function<int(learning::ElementId)>& room_of)
+      : by_category_(exemplars.size()) {
+    for (std::size_t c = 0; c < exemplars.size(); ++c) {
+      for (learning::ElementId id : exemplars[c]) {
+        ids_.push_back(id);
+        category_.push_back(static_cast<CategoryId>(c));
+        room_.push_back(room_of(id));
+      }
+    }
+    row_.resize(ids_.size());
+  }
+
+  // ψ of `lmvg` to each category's exemplars, leaving out those of room
+  // `own` (exemplars of no room, -1, are always kept). Valid until the next
+  // call.
+  Result<const std::vector<std::vector<double>>*> Psi(learning::AffinityProvider& psi,
+                                                      learning::ElementId lmvg, int own) {
+    RC_RETURN_IF_ERROR(psi.Affinities(lmvg, ids_, row_));
+    for (auto& v : by_category_) v.clear();
+    for (std::size_t e = 0; e < ids_.size(); ++e) {
+      if (room_[e] < 0 || room_[e] != own) by_category_[category_[e]].push_back(row_[e]);
+    }
+    return &by_category_;
+  }
+
+ private:
+  std::vector<learning::ElementId> ids_;
+  std::vector<CategoryId> category_;
+  std::vector<int> room_;
+  std::vector<double> row_;
+  std::vector<std::vector<double>> by_category_;
+};
+
 }  // namespace
 
 Result<std::vector<double>> CalibrateLaserTemperature(
@@ -314,27 +354,12 @@ Result<std::vector<double>> CalibrateLaserTemperature(
     return InvalidArgumentError(std::to_string(scale.size()) + " category scales for " +
                                 std::to_string(k) + " categories");
   }
-  std::vector<learning::ElementId> ids;
-  std::vector<CategoryId> category;
-  std::vector<int> room;
-  for (int c = 0; c < k; ++c) {
-    for (learning::ElementId id : exemplars[c]) {
-      ids.push_back(id);
-      category.push_back(c);
-      room.push_back(room_of(id));
-    }
-  }
+  ExemplarsOutsideOwnRoom others(exemplars, room_of);
   const int n = static_cast<int>(scored.size());
   std::vector<Eigen::MatrixXf> mu(votes.size(), Eigen::MatrixXf(n, k));
-  std::vector<double> row(ids.size());
-  std::vector<std::vector<double>> by_category(k);
   for (int i = 0; i < n; ++i) {
-    RC_RETURN_IF_ERROR(psi.Affinities(scored[i], ids, row));
-    const int own = room_of(scored[i]);
-    for (auto& v : by_category) v.clear();
-    for (std::size_t e = 0; e < ids.size(); ++e) {
-      if (room[e] < 0 || room[e] != own) by_category[category[e]].push_back(row[e]);
-    }
+    RC_ASSIGN_OR_RETURN(const auto* by, others.Psi(psi, scored[i], room_of(scored[i])));
+    const auto& by_category = *by;
     for (std::size_t v = 0; v < votes.size(); ++v) {
       for (int c = 0; c < k; ++c) {
         mu[v](i, c) = by_category[c].empty()
@@ -351,6 +376,92 @@ Result<std::vector<double>> CalibrateLaserTemperature(
   }
   return out;
 }
+
+Result<std::vector<std::vector<double>>> FitLaserRecallBalances(
+    learning::AffinityProvider& psi, const std::vector<learning::ElementId>& scored,
+    const std::vector<CategoryId>& labels,
+    const std::vector<std::vector<learning::ElementId>>& exemplars,
+    const std::function<int(learning::ElementId)>& room_of, const std::vector<LaserRule>& rules) {
+  const int k = static_cast<int>(exemplars.size());
+  if (scored.size() != labels.size()) {
+    return InvalidArgumentError(std::to_string(scored.size()) + " scored LMVGs but " +
+                                std::to_string(labels.size()) + " labels");
+  }
+  ExemplarsOutsideOwnRoom others(exemplars, room_of);
+  // Per room (in first-seen order): its label, whether its category has an
+  // exemplar outside it, and each rule's LMVG votes.
+  std::map<int, int> slot_of_room;
+  std::vector<CategoryId> room_label;
+  std::vector<bool> recallable;
+  std::vector<std::vector<std::vector<Distribution>>> votes;  // [room][rule][lmvg]
+  for (std::size_t i = 0; i < scored.size(); ++i) {
+    if (labels[i] < 0 || labels[i] >= k) {
+      return InvalidArgumentError("scored LMVG " + std::to_string(i) + " has category " +
+                                  std::to_string(labels[i]) + " outside [0, " +
+                                  std::to_string(k) + ")");
+    }
+    const int own = room_of(scored[i]);
+    if (own < 0) {
+      return InvalidArgumentError("scored LMVG " + std::to_string(i) +
+                                  " has no room: a room's LMVGs vote together");
+    }
+    RC_ASSIGN_OR_RETURN(const auto* by, others.Psi(psi, scored[i], own));
+    const auto& by_category = *by;
+    auto [it, fresh] = slot_of_room.try_emplace(own, static_cast<int>(room_label.size()));
+    if (fresh) {
+      room_label.push_back(labels[i]);
+      recallable.push_back(!by_category[labels[i]].empty());
+      votes.emplace_back(rules.size());
+    } else if (room_label[it->second] != labels[i]) {
+      return InvalidArgumentError("room " + std::to_string(own) + " has LMVGs of categories " +
+                                  std::to_string(room_label[it->second]) + " and " +
+                                  std::to_string(labels[i]));
+    }
+    for (std::size_t r = 0; r < rules.size(); ++r) {
+      RC_ASSIGN_OR_RETURN(Distribution d,
+                          LaserVoteDistribution(by_category, rules[r].vote, rules[r].temperature));
+      votes[it->second][r].push_back(std::move(d));
+    }
+  }
+  std::vector<std::vector<double>> out;
+  for (std::size_t r = 0; r < rules.size(); ++r) {
+    std::vector<Distribution> rooms;
+    std::vector<CategoryId> truth;
+    for (std::size_t m = 0; m < room_label.size(); ++m) {
+      if (!recallable[m]) continue;
+      RC_ASSIGN_OR_RETURN(Distribution d, SoftVote(votes[m][r], k));
+      rooms.push_back(std::move(d));
+      truth.push_back(room_label[m]);
+    }
+    RC_ASSIGN_OR_RETURN(std::vector<double> w, FitRecallBalance(rooms, truth, k));
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
+namespace {
+
+// The balances of the four runtime rules (mean / best vote, τ off / on; a
+// rule whose τ is not calibrated is left out).
+Result<std::vector<LaserBalance>> FitModelLaserBalances(
+    learning::AffinityProvider& psi, const std::vector<learning::ElementId>& scored,
+    const std::vector<CategoryId>& labels,
+    const std::vector<std::vector<learning::ElementId>>& exemplars,
+    const std::function<int(learning::ElementId)>& room_of, double temperature_mean,
+    double temperature_best) {
+  std::vector<LaserRule> rules = {{LaserVote::kMean, 0}, {LaserVote::kBest, 0}};
+  if (temperature_mean > 0) rules.push_back({LaserVote::kMean, temperature_mean});
+  if (temperature_best > 0) rules.push_back({LaserVote::kBest, temperature_best});
+  RC_ASSIGN_OR_RETURN(auto weights,
+                      FitLaserRecallBalances(psi, scored, labels, exemplars, room_of, rules));
+  std::vector<LaserBalance> out;
+  for (std::size_t r = 0; r < rules.size(); ++r) {
+    out.push_back({rules[r].vote, rules[r].temperature > 0, std::move(weights[r])});
+  }
+  return out;
+}
+
+}  // namespace
 
 Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
                              const CategorySet& categories, const TrainerOptions& options,
@@ -422,6 +533,12 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
                                   {LaserVote::kMean, LaserVote::kBest}));
     model.laser_temperature_mean = t[0];
     model.laser_temperature_best = t[1];
+    run.Tell("laser recall balance", 0.57);
+    RC_ASSIGN_OR_RETURN(
+        model.laser_balance,
+        FitModelLaserBalances(*psi, all, laser.labels, exemplars.members,
+                              [&](learning::ElementId id) { return laser.room[id]; },
+                              model.laser_temperature_mean, model.laser_temperature_best));
   }
   if (run.Stop()) return Cancelled();
 
@@ -553,6 +670,7 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
     // those categories: the current τ stays unless every category has some.
     std::pair<double, double> laser_temperature{current.laser_temperature_mean,
                                                 current.laser_temperature_best};
+    std::vector<LaserBalance> laser_balance = current.laser_balance;  // the same rule as τ
     const learning::CategoryMembers seed = MembersOf(current.laser_categories, categories);
     const learning::CategoryMembers batch = MembersOf(laser.labels, categories, p);
     std::vector<const lmvg::Graph*> ptrs;
@@ -575,13 +693,17 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
         std::vector<learning::ElementId> scored;
         for (std::size_t i = 0; i < laser.graphs.size(); ++i)
           scored.push_back(static_cast<learning::ElementId>(p + i));
-        RC_ASSIGN_OR_RETURN(
-            std::vector<double> t,
-            CalibrateLaserTemperature(
-                *psi, scored, laser.labels, stacked.members,
-                [&](learning::ElementId id) { return id < p ? -1 : laser.room[id - p]; },
-                {LaserVote::kMean, LaserVote::kBest}));
+        const auto room_of = [&](learning::ElementId id) {
+          return id < p ? -1 : laser.room[id - p];
+        };
+        RC_ASSIGN_OR_RETURN(std::vector<double> t,
+                            CalibrateLaserTemperature(*psi, scored, laser.labels, stacked.members,
+                                                      room_of,
+                                                      {LaserVote::kMean, LaserVote::kBest}));
         laser_temperature = {t[0], t[1]};
+        RC_ASSIGN_OR_RETURN(laser_balance, FitModelLaserBalances(*psi, scored, laser.labels,
+                                                                 stacked.members, room_of, t[0],
+                                                                 t[1]));
       }
     }
     if (run.Stop()) return Cancelled();
@@ -594,6 +716,7 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
       }
       model.laser_temperature_mean = laser_temperature.first;
       model.laser_temperature_best = laser_temperature.second;
+      model.laser_balance = std::move(laser_balance);
     } else if (stacked.total() > 0) {
       log->warn("some categories still have no LMVG: the model has no laser modality");
     }

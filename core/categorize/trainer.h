@@ -102,6 +102,26 @@ Result<std::vector<double>> CalibrateLaserTemperature(
     const std::function<int(learning::ElementId)>& room_of, const std::vector<LaserVote>& votes,
     const std::vector<double>& scale = {});
 
+// A laser vote rule of the runtime: the vote, and the τ of softmax(μ/τ)
+// (0: eq. (8)'s μ_i / Σ μ_j).
+struct LaserRule {
+  LaserVote vote = LaserVote::kMean;
+  double temperature = 0;
+};
+
+// The recall balance (FitRecallBalance) of each rule, fitted on the laser
+// distributions of the training rooms of `scored`: a room's distribution is
+// the soft vote of its scored LMVGs, each voting as ModelRuntime::LaserVote
+// would but with the exemplars of other rooms only (room_of, as for τ; -1,
+// no room, only for exemplars). A room whose own category has no exemplar
+// outside it is left out: no weight could recall it. One pass over ψ serves
+// every rule.
+Result<std::vector<std::vector<double>>> FitLaserRecallBalances(
+    learning::AffinityProvider& psi, const std::vector<learning::ElementId>& scored,
+    const std::vector<CategoryId>& labels,
+    const std::vector<std::vector<learning::ElementId>>& exemplars,
+    const std::function<int(learning::ElementId)>& room_of, const std::vector<LaserRule>& rules);
+
 Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
                              const CategorySet& categories, const TrainerOptions& options,
                              ThreadPool* pool, const TrainingProgress& progress = nullptr,

@@ -101,6 +101,15 @@ TEST(ConfigTest, TheLaserVoteIsTheMeanUnlessBestIsAskedFor) {
   auto bad = ParseServerOptions("laser { temperature: 3 }");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("temperature"), std::string::npos) << bad.status().message();
+  EXPECT_FALSE(by_default->laser().balance()) << "no recall balance by default (the paper)";
+  EXPECT_FALSE(RuntimeOptionsFrom(*by_default).laser_balance);
+  auto balanced = ParseServerOptions("laser { balance: true }");
+  ASSERT_TRUE(balanced.ok()) << balanced.status().ToString();
+  EXPECT_TRUE(RuntimeOptionsFrom(*balanced).laser_balance);
+  auto bad_balance = ParseServerOptions("laser { balance: \"yes\" }");
+  ASSERT_FALSE(bad_balance.ok());
+  EXPECT_NE(bad_balance.status().message().find("balance"), std::string::npos)
+      << bad_balance.status().message();
 }
 
 // The `NAME.conf: |` block scalars of a Kubernetes ConfigMap, dedented.

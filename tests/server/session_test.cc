@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "client/roomcat_client.h"
+#include "core/categorize/recall_balance.h"
 #include "core/categorize/trainer.h"
 #include "core/sensor/sensor_proto.h"
 #include "core/sim/dataset.h"
@@ -27,9 +28,10 @@ using ::roomcat::testing::TempDir;
 
 constexpr int kTourScans = 80;
 
-v1::ServerOptions Options(const std::filesystem::path& db) {
+// `laser` adds fields to the laser block, e.g. "balance: true".
+v1::ServerOptions Options(const std::filesystem::path& db, const std::string& laser = "") {
   auto o = ParseServerOptions("listen_address: \"127.0.0.1:0\"\ncompute_threads: 2\n"
-                              "laser { tour_length: 80 }\n");
+                              "laser { tour_length: 80 " + laser + " }\n");
   EXPECT_TRUE(o.ok()) << o.status().ToString();
   o->set_database_path(db.string());
   return *o;
@@ -142,6 +144,53 @@ TEST_F(SessionTest, StreamedAnswerEqualsTheOfflinePipeline) {
     ASSERT_TRUE(oneshot.ok()) << oneshot.status().ToString();
     EXPECT_EQ(oneshot->fused().map_category(), streamed->fused().map_category());
   }
+}
+
+TEST_F(SessionTest, WithTheRecallBalanceOnTheStreamedLaserAnswerIsTheBalancedOne) {
+  TempDir db;
+  auto server = RoomcatServer::Start(Options(db / "roomcat.db", "balance: true"));
+  ASSERT_TRUE(server.ok()) << server.status().ToString();
+  client::RoomcatClient c((*server)->InProcessChannel(), {.deadline_s = 120});
+  auto info = c.ImportDictionary(*dictionary_, {});
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  ASSERT_TRUE(c.ActivateDictionary(info->version()).ok());
+  // What the server must answer: the paper's pipeline, then the
+  // dictionary's balance for the mean vote on the room's laser answer.
+  ThreadPool pool({.num_threads = 1});
+  auto plain = categorize::ModelRuntime::Create(
+      std::make_shared<const categorize::RoomModel>(*model_),
+      RuntimeOptionsFrom(Options("unused")), &pool);
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  const std::vector<double>* balance =
+      model_->laser_balance_for(categorize::LaserVote::kMean, /*temperature=*/false);
+  ASSERT_NE(balance, nullptr);
+  for (std::size_t r = 0; r < rooms_->size(); r += 7) {
+    const auto& room = (*rooms_)[r];
+    auto streamed = c.StreamSession(Recorded(room), nullptr);
+    ASSERT_TRUE(streamed.ok()) << streamed.status().ToString();
+    auto offline = categorize::CategorizeSession(**plain, room.session);
+    ASSERT_TRUE(offline.ok());
+    auto laser = categorize::ApplyRecallBalance(offline->laser, *balance);
+    ASSERT_TRUE(laser.ok());
+    auto fused = categorize::Fuse(*laser, offline->vision, model_->laser_weight);
+    ASSERT_TRUE(fused.ok());
+    for (int k = 0; k < 6; ++k) {
+      EXPECT_NEAR(streamed->laser().probabilities(k).probability(), laser->p[k], 1e-9)
+          << room.metadata.room_id() << " category " << k;
+      EXPECT_NEAR(streamed->fused().probabilities(k).probability(), fused->p[k], 1e-9);
+    }
+  }
+  // A dictionary without a balance is refused at activation, naming the fix.
+  categorize::RoomModel old = *model_;
+  old.laser_balance.clear();
+  auto old_info =
+      c.ImportDictionary(storage::SerializeDictionary(categorize::ModelToProto(old)), {});
+  ASSERT_TRUE(old_info.ok()) << old_info.status().ToString();
+  auto refused = c.ActivateDictionary(old_info->version());
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(refused.status().message().find("turn laser.balance off"), std::string::npos)
+      << refused.status().message();
 }
 
 TEST_F(SessionTest, SixteenConcurrentSessionsAllFinish) {

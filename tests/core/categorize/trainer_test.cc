@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "core/categorize/model.h"
+#include "core/categorize/recall_balance.h"
 #include "core/laser/vocabulary_proto.h"
 #include "core/lmvg/lmvg_proto.h"
 #include "core/matching/graph_matcher.h"
@@ -103,6 +104,70 @@ TEST(LaserTemperatureTest, AnLmvgIsNeverScoredAgainstItsOwnRoomsExemplars) {
                                        [](learning::ElementId) { return -1; }, {LaserVote::kMean});
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("4 scored LMVGs but 1 labels"), std::string::npos);
+}
+
+TEST(LaserBalanceTest, TheBalanceRaisesTheCategoryEquationEightUnderCallsOnOtherRoomsExemplars) {
+  // Eight rooms of one LMVG each, categories alternating, all exemplars.
+  // ψ within category 0 is 0.5, within category 1 0.35, across 0.4, to
+  // itself 1: without its own copy, eq. (8) calls every room category 0, so
+  // the balance must raise category 1. With its own copy (a leak: exemplars
+  // 8..15 are copies of LMVGs 0..7 from no room) every room is recalled and
+  // nothing changes.
+  const int n = 8, all = 2 * n;
+  std::vector<double> m(all * all);
+  for (int a = 0; a < all; ++a) {
+    for (int b = 0; b < all; ++b) {
+      const int x = a % n, y = b % n;
+      m[a * all + b] = x == y ? 1.0 : x % 2 != y % 2 ? 0.4 : x % 2 == 0 ? 0.5 : 0.35;
+    }
+  }
+  auto psi = std::move(learning::DenseAffinityProvider::Create(all, m)).value();
+  std::vector<learning::ElementId> scored;
+  std::vector<CategoryId> labels;
+  std::vector<std::vector<learning::ElementId>> exemplars(2), copies(2);
+  for (int i = 0; i < n; ++i) {
+    scored.push_back(i);
+    labels.push_back(i % 2);
+    exemplars[i % 2].push_back(i);
+    copies[i % 2].push_back(n + i);
+  }
+  const auto own_room = [&](learning::ElementId e) { return e < n ? static_cast<int>(e) : -1; };
+  const std::vector<LaserRule> rules = {{LaserVote::kMean, 0}, {LaserVote::kMean, 0.05}};
+  auto honest = FitLaserRecallBalances(*psi, scored, labels, exemplars, own_room, rules);
+  auto leaky = FitLaserRecallBalances(*psi, scored, labels, copies, own_room, rules);
+  ASSERT_TRUE(honest.ok() && leaky.ok()) << honest.status().ToString();
+  ASSERT_EQ(honest->size(), 2u);
+  for (std::size_t r = 0; r < rules.size(); ++r) {
+    ASSERT_EQ((*honest)[r].size(), 2u);
+    EXPECT_GT((*honest)[r][1], (*honest)[r][0]) << "rule " << r;
+    EXPECT_EQ((*leaky)[r], (std::vector<double>{1.0, 1.0})) << "rule " << r;
+  }
+  // Two LMVGs of one room vote together, so they must share its category.
+  auto mixed = FitLaserRecallBalances(
+      *psi, scored, labels, exemplars,
+      [](learning::ElementId e) { return e == 1 ? 0 : static_cast<int>(e); }, rules);
+  ASSERT_FALSE(mixed.ok());
+  EXPECT_NE(mixed.status().message().find("room 0 has LMVGs of categories 0 and 1"),
+            std::string::npos)
+      << mixed.status().message();
+  // Pairs of LMVGs of one category as rooms {0, 2}, {1, 3}, ...: still fitted.
+  auto paired = FitLaserRecallBalances(
+      *psi, scored, labels, exemplars,
+      [](learning::ElementId e) { return static_cast<int>(e % 2 + 2 * (e / 4)); }, rules);
+  ASSERT_TRUE(paired.ok()) << paired.status().ToString();
+  EXPECT_GT((*paired)[0][1], (*paired)[0][0]);
+  auto bad = FitLaserRecallBalances(*psi, scored, {0}, exemplars, own_room, rules);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("8 scored LMVGs but 1 labels"), std::string::npos);
+  std::vector<CategoryId> out_of_range = labels;
+  out_of_range[3] = 7;
+  auto range = FitLaserRecallBalances(*psi, scored, out_of_range, exemplars, own_room, rules);
+  ASSERT_FALSE(range.ok());
+  EXPECT_NE(range.status().message().find("category 7"), std::string::npos);
+  auto roomless = FitLaserRecallBalances(*psi, scored, labels, exemplars,
+                                         [](learning::ElementId) { return -1; }, rules);
+  ASSERT_FALSE(roomless.ok());
+  EXPECT_NE(roomless.status().message().find("scored LMVG 0 has no room"), std::string::npos);
 }
 
 TEST_F(TrainerTest, UpdateStacksTheNewRoomsOntoTheCurrentExemplars) {
@@ -215,6 +280,10 @@ TEST_F(TrainerTest, UpdateOfOneCategoryKeepsTheOthersExemplars) {
   EXPECT_EQ(updated->vision.temperature, first->vision.temperature);
   EXPECT_EQ(updated->laser_temperature_mean, first->laser_temperature_mean);
   EXPECT_EQ(updated->laser_temperature_best, first->laser_temperature_best);
+  ASSERT_EQ(updated->laser_balance.size(), first->laser_balance.size());
+  for (std::size_t i = 0; i < first->laser_balance.size(); ++i) {
+    EXPECT_EQ(updated->laser_balance[i].weight, first->laser_balance[i].weight);
+  }
 }
 
 TEST_F(TrainerTest, UpdateRefusesWhatHasNoIncrementalForm) {
@@ -310,6 +379,96 @@ TEST_F(TrainerTest, TheLaserTemperatureIsLearnedStoredAndUsedWhenAskedFor) {
   EXPECT_TRUE(ModelRuntime::Create(old_shared, plain, &pool).ok());
 }
 
+TEST_F(TrainerTest, TheLaserRecallBalanceIsLearnedStoredAndUsedWhenAskedFor) {
+  ThreadPool pool({.num_threads = 2});
+  auto model = TrainModel(Rooms([](std::size_t) { return true; }), CategorySet::Default(),
+                          Options(), &pool);
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  ASSERT_TRUE(model->has_laser());
+  const int k = CategorySet::Default().size();
+  ASSERT_EQ(model->laser_balance.size(), 4u) << "mean / best vote, τ off / on";
+  for (LaserVote vote : {LaserVote::kMean, LaserVote::kBest}) {
+    for (bool temperature : {false, true}) {
+      const std::vector<double>* b = model->laser_balance_for(vote, temperature);
+      ASSERT_NE(b, nullptr) << LaserVoteName(vote) << " " << temperature;
+      ASSERT_EQ(static_cast<int>(b->size()), k);
+      for (double w : *b) EXPECT_GT(w, 0);
+    }
+  }
+  // Stored with the dictionary, and read back as it was.
+  v1::Dictionary proto = ModelToProto(*model);
+  auto back = ModelFromProto(proto);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->laser_balance.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(back->laser_balance[i].vote, model->laser_balance[i].vote);
+    EXPECT_EQ(back->laser_balance[i].temperature, model->laser_balance[i].temperature);
+    EXPECT_EQ(back->laser_balance[i].weight, model->laser_balance[i].weight);
+  }
+  // A stored balance that is wrong is refused by name.
+  const auto refused_with = [&](const std::function<void(v1::Dictionary&)>& spoil) {
+    v1::Dictionary bad = proto;
+    spoil(bad);
+    auto r = ModelFromProto(bad);
+    return r.ok() ? std::string("accepted") : r.status().message();
+  };
+  EXPECT_NE(refused_with([](v1::Dictionary& d) {
+              d.mutable_laser_recall_balance(1)->set_weight(2, -1);
+            }).find("laser_recall_balance[1] weight of bathroom"),
+            std::string::npos);
+  EXPECT_NE(refused_with([](v1::Dictionary& d) {
+              d.mutable_laser_recall_balance(0)->add_weight(1);
+            }).find("7 weights for 6 categories"),
+            std::string::npos);
+  EXPECT_NE(refused_with([](v1::Dictionary& d) {
+              d.mutable_laser_recall_balance(2)->set_vote("median");
+            }).find("median"),
+            std::string::npos);
+  EXPECT_NE(refused_with([](v1::Dictionary& d) {
+              *d.add_laser_recall_balance() = d.laser_recall_balance(0);
+            }).find("repeats the mean vote"),
+            std::string::npos);
+
+  // With laser.balance on, the room's laser answer is the soft vote weighted
+  // by the rule's balance, and the fused answer pools that.
+  auto shared = std::make_shared<const RoomModel>(std::move(*model));
+  RuntimeOptions plain = Options().runtime;
+  RuntimeOptions balanced = plain;
+  balanced.laser_balance = true;
+  auto plain_rt = ModelRuntime::Create(shared, plain, &pool);
+  auto balanced_rt = ModelRuntime::Create(shared, balanced, &pool);
+  ASSERT_TRUE(plain_rt.ok() && balanced_rt.ok());
+  EXPECT_TRUE((*plain_rt)->laser_balance().empty());
+  EXPECT_EQ((*balanced_rt)->laser_balance(), *shared->laser_balance_for(LaserVote::kMean, false));
+  const sensor::RoomSession& session = (*rooms_)[0].session;
+  auto a = CategorizeSession(**plain_rt, session);
+  auto b = CategorizeSession(**balanced_rt, session);
+  ASSERT_TRUE(a.ok() && b.ok()) << a.status().ToString() << b.status().ToString();
+  ASSERT_TRUE(a->laser.available);
+  auto expected = ApplyRecallBalance(a->laser, (*balanced_rt)->laser_balance());
+  ASSERT_TRUE(expected.ok());
+  auto fused = Fuse(*expected, a->vision, shared->laser_weight);
+  ASSERT_TRUE(fused.ok());
+  for (int c = 0; c < k; ++c) {
+    EXPECT_NEAR(b->laser.p[c], expected->p[c], 1e-12) << c;
+    EXPECT_NEAR(b->fused.p[c], fused->p[c], 1e-12) << c;
+    EXPECT_DOUBLE_EQ(b->vision.p[c], a->vision.p[c]) << c;
+  }
+
+  // A dictionary trained before the balance was fitted is refused with it
+  // on, naming the rule, and still runs with it off.
+  RoomModel old = *shared;
+  old.laser_balance.clear();
+  auto old_shared = std::make_shared<const RoomModel>(std::move(old));
+  auto refused = ModelRuntime::Create(old_shared, balanced, &pool);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(refused.status().message().find("none for the mean vote with laser.temperature off"),
+            std::string::npos)
+      << refused.status().message();
+  EXPECT_TRUE(ModelRuntime::Create(old_shared, plain, &pool).ok());
+}
+
 TEST_F(TrainerTest, AnUpdateWithEveryCategoryRecalibratesTheLaserTemperature) {
   ThreadPool pool({.num_threads = 2});
   auto first = TrainModel(Rooms([](std::size_t i) { return i % 2 == 0; }), CategorySet::Default(),
@@ -320,6 +479,11 @@ TEST_F(TrainerTest, AnUpdateWithEveryCategoryRecalibratesTheLaserTemperature) {
   EXPECT_GT(all->laser_temperature_mean, 0);
   EXPECT_NE(all->laser_temperature_mean, first->laser_temperature_mean)
       << "new rooms of every category: τ is recalibrated on them";
+  // The balance is refitted with it, on the new rooms, for every rule.
+  ASSERT_EQ(all->laser_balance.size(), 4u);
+  for (const LaserBalance& b : all->laser_balance) {
+    EXPECT_EQ(b.weight.size(), static_cast<std::size_t>(CategorySet::Default().size()));
+  }
 }
 
 }  // namespace
