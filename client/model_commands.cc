@@ -6,6 +6,7 @@
 #include <iostream>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "client/parse_number.h"
 #include "client/progress.h"
@@ -143,11 +144,12 @@ int RunTrain(const std::vector<std::string>& args) {
             << " vision exemplars (temperature " << report.temperature << ")\n";
   if (const std::vector<double>* b =
           model->laser_balance_for(categorize::LaserVote::kMean, /*temperature=*/false)) {
-    std::cout << "laser recall balance (laser.balance), mean vote:";
+    std::ostringstream line;
+    line << std::fixed << std::setprecision(3) << "laser recall balance (laser.balance), mean vote:";
     for (int c = 0; c < categories.size(); ++c) {
-      std::cout << (c ? ", " : " ") << categories.abbrev(c) << " " << (*b)[c];
+      line << (c ? ", " : " ") << categories.abbrev(c) << " " << (*b)[c];
     }
-    std::cout << "\n";
+    std::cout << line.str() << "\n";
   }
   std::cout << "wrote " << out_path << " (" << bytes.size() << " bytes)\n";
   return kExitOk;
