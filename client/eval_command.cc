@@ -62,7 +62,9 @@ constexpr char kUsage[] =
     "    fusion       laser, vision, fused (Tables 6, 7), the w sweep (Fig. "
     "14),\n"
     "                 w by inner cross-validation, confidence box plots (Fig. "
-    "15)\n"
+    "15),\n"
+    "                 and the inner-CV answer with a recall balance fitted\n"
+    "                 after the pool (not in the paper)\n"
     "    baselines    Mozos-style AdaBoost and HoC + linear SVM (Table 4)\n"
     "    normalization  laser MCABE under each ψ normalisation (product, min)\n"
     "                 with and without the per-category calibration of eq. "
@@ -693,7 +695,7 @@ int RunFusion(const Args& args, const Rooms& rooms,
     ++balanced_rooms;
   }
   std::string balance_note = "honest: the fused answers' recall balance of the inner CV, per outer "
-                             "fold; mean log w";
+                             "fold; log w averaged over the test rooms";
   for (int c = 0; c < k; ++c) {
     balance_note += (c ? ", " : " ") + categories.abbrev(c) + " " +
                     F2(balanced_rooms ? mean_log_balance[c] / balanced_rooms : 0.0);

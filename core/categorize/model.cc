@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
 #include "core/categorize/recall_balance.h"
@@ -97,11 +98,21 @@ Result<RoomModel> ModelFromProto(const v1::Dictionary& d) {
                                   " categories");
     }
     for (int c = 0; c < b.weight_size(); ++c) {
-      if (!(b.weight(c) > 0) || !std::isfinite(b.weight(c))) {
-        return InvalidArgumentError(where + " weight of " + m.categories.name(c) + " = " +
-                                    std::to_string(b.weight(c)) +
-                                    "; it must be finite and > 0");
+      // The trainer's weights are within e^±3; far outside, p_c ∝ w_c p_c
+      // would overflow or wipe out the laser vote.
+      if (!(b.weight(c) >= 1e-6 && b.weight(c) <= 1e6)) {
+        char value[32];
+        std::snprintf(value, sizeof value, "%g", b.weight(c));
+        return InvalidArgumentError(where + " weight of " + m.categories.name(c) + " = " + value +
+                                    "; it must be in [1e-6, 1e6]");
       }
+    }
+    if (m.laser_exemplars.empty()) {
+      return InvalidArgumentError(where + " is set, but the dictionary has no laser exemplars");
+    }
+    if (b.temperature() && !(m.laser_temperature(*vote) > 0)) {
+      return InvalidArgumentError(where + " is for the " + b.vote() +
+                                  " vote with temperature on, but the dictionary has no τ for it");
     }
     if (m.laser_balance_for(*vote, b.temperature()) != nullptr) {
       return InvalidArgumentError(where + " repeats the " + b.vote() + " vote with temperature " +

@@ -461,6 +461,30 @@ Result<std::vector<LaserBalance>> FitModelLaserBalances(
   return out;
 }
 
+// An update's balance: per rule, the mean of the current and the new rooms'
+// log-weights, weighted by how many rooms each was fitted on (the old LMVGs
+// are not kept, so the balance cannot be refitted on all rooms; a batch of a
+// few rooms alone would overfit k free weights). A rule the current
+// dictionary has no balance for takes the new fit.
+std::vector<LaserBalance> BlendLaserBalances(const std::vector<LaserBalance>& current,
+                                             std::size_t current_rooms,
+                                             std::vector<LaserBalance> fresh,
+                                             std::size_t fresh_rooms) {
+  const double total = static_cast<double>(current_rooms + fresh_rooms);
+  for (LaserBalance& b : fresh) {
+    for (const LaserBalance& c : current) {
+      if (c.vote != b.vote || c.temperature != b.temperature || c.weight.size() != b.weight.size())
+        continue;
+      for (std::size_t i = 0; i < b.weight.size(); ++i) {
+        b.weight[i] = std::exp((static_cast<double>(current_rooms) * std::log(c.weight[i]) +
+                                static_cast<double>(fresh_rooms) * std::log(b.weight[i])) /
+                               total);
+      }
+    }
+  }
+  return fresh;
+}
+
 }  // namespace
 
 Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
@@ -701,9 +725,16 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
                                                       room_of,
                                                       {LaserVote::kMean, LaserVote::kBest}));
         laser_temperature = {t[0], t[1]};
-        RC_ASSIGN_OR_RETURN(laser_balance, FitModelLaserBalances(*psi, scored, laser.labels,
-                                                                 stacked.members, room_of, t[0],
-                                                                 t[1]));
+        RC_ASSIGN_OR_RETURN(std::vector<LaserBalance> fresh,
+                            FitModelLaserBalances(*psi, scored, laser.labels, stacked.members,
+                                                  room_of, t[0], t[1]));
+        laser_balance = BlendLaserBalances(current.laser_balance,
+                                           current.training_sessions.size(), std::move(fresh),
+                                           new_rooms.size());
+      } else {
+        log->warn("the new rooms do not cover every category: the laser τ and recall balance "
+                  "are kept from the current dictionary, fitted to its exemplars before this "
+                  "update");
       }
     }
     if (run.Stop()) return Cancelled();

@@ -147,11 +147,23 @@ TEST_F(SessionTest, StreamedAnswerEqualsTheOfflinePipeline) {
 }
 
 TEST_F(SessionTest, WithTheRecallBalanceOnTheStreamedLaserAnswerIsTheBalancedOne) {
+  // The learned weights may be near 1 on these few rooms: the mean vote's
+  // are set by hand, so that ignoring them would show.
+  categorize::RoomModel balanced = *model_;
+  std::vector<double>* weights = nullptr;
+  for (auto& b : balanced.laser_balance) {
+    if (b.vote == categorize::LaserVote::kMean && !b.temperature) weights = &b.weight;
+  }
+  ASSERT_NE(weights, nullptr);
+  weights->assign(6, 1.0);
+  (*weights)[0] = std::exp(1.5);
+  const std::vector<double>* balance = weights;
   TempDir db;
   auto server = RoomcatServer::Start(Options(db / "roomcat.db", "balance: true"));
   ASSERT_TRUE(server.ok()) << server.status().ToString();
   client::RoomcatClient c((*server)->InProcessChannel(), {.deadline_s = 120});
-  auto info = c.ImportDictionary(*dictionary_, {});
+  auto info = c.ImportDictionary(
+      storage::SerializeDictionary(categorize::ModelToProto(balanced)), {});
   ASSERT_TRUE(info.ok()) << info.status().ToString();
   ASSERT_TRUE(c.ActivateDictionary(info->version()).ok());
   // What the server must answer: the paper's pipeline, then the
@@ -161,9 +173,7 @@ TEST_F(SessionTest, WithTheRecallBalanceOnTheStreamedLaserAnswerIsTheBalancedOne
       std::make_shared<const categorize::RoomModel>(*model_),
       RuntimeOptionsFrom(Options("unused")), &pool);
   ASSERT_TRUE(plain.ok()) << plain.status().ToString();
-  const std::vector<double>* balance =
-      model_->laser_balance_for(categorize::LaserVote::kMean, /*temperature=*/false);
-  ASSERT_NE(balance, nullptr);
+  double moved = 0;
   for (std::size_t r = 0; r < rooms_->size(); r += 7) {
     const auto& room = (*rooms_)[r];
     auto streamed = c.StreamSession(Recorded(room), nullptr);
@@ -178,10 +188,12 @@ TEST_F(SessionTest, WithTheRecallBalanceOnTheStreamedLaserAnswerIsTheBalancedOne
       EXPECT_NEAR(streamed->laser().probabilities(k).probability(), laser->p[k], 1e-9)
           << room.metadata.room_id() << " category " << k;
       EXPECT_NEAR(streamed->fused().probabilities(k).probability(), fused->p[k], 1e-9);
+      moved = std::max(moved, std::abs(laser->p[k] - offline->laser.p[k]));
     }
   }
+  EXPECT_GT(moved, 1e-3) << "the balance should change the laser answer";
   // A dictionary without a balance is refused at activation, naming the fix.
-  categorize::RoomModel old = *model_;
+  categorize::RoomModel old = balanced;
   old.laser_balance.clear();
   auto old_info =
       c.ImportDictionary(storage::SerializeDictionary(categorize::ModelToProto(old)), {});

@@ -280,6 +280,7 @@ TEST_F(TrainerTest, UpdateOfOneCategoryKeepsTheOthersExemplars) {
   EXPECT_EQ(updated->vision.temperature, first->vision.temperature);
   EXPECT_EQ(updated->laser_temperature_mean, first->laser_temperature_mean);
   EXPECT_EQ(updated->laser_temperature_best, first->laser_temperature_best);
+  ASSERT_EQ(first->laser_balance.size(), 4u);
   ASSERT_EQ(updated->laser_balance.size(), first->laser_balance.size());
   for (std::size_t i = 0; i < first->laser_balance.size(); ++i) {
     EXPECT_EQ(updated->laser_balance[i].weight, first->laser_balance[i].weight);
@@ -428,9 +429,27 @@ TEST_F(TrainerTest, TheLaserRecallBalanceIsLearnedStoredAndUsedWhenAskedFor) {
               *d.add_laser_recall_balance() = d.laser_recall_balance(0);
             }).find("repeats the mean vote"),
             std::string::npos);
+  EXPECT_NE(refused_with([](v1::Dictionary& d) {
+              d.mutable_laser_recall_balance(0)->set_weight(0, 1e300);
+            }).find("weight of living_room = 1e+300; it must be in [1e-6, 1e6]"),
+            std::string::npos);
+  EXPECT_NE(refused_with([](v1::Dictionary& d) {
+              d.set_laser_temperature_best_vote(0);
+            }).find("best vote with temperature on, but the dictionary has no τ"),
+            std::string::npos);
+  EXPECT_NE(refused_with([](v1::Dictionary& d) { d.clear_laser_exemplars(); })
+                .find("no laser exemplars"),
+            std::string::npos);
 
   // With laser.balance on, the room's laser answer is the soft vote weighted
-  // by the rule's balance, and the fused answer pools that.
+  // by the rule's balance, and the fused answer pools that. The learned
+  // weights may be near 1 on these few rooms, so the mean vote's are set by
+  // hand here to make the difference visible.
+  std::vector<double>& weights = model->laser_balance[0].weight;
+  ASSERT_EQ(model->laser_balance[0].vote, LaserVote::kMean);
+  ASSERT_FALSE(model->laser_balance[0].temperature);
+  weights.assign(k, 1.0);
+  weights[0] = std::exp(1.5);
   auto shared = std::make_shared<const RoomModel>(std::move(*model));
   RuntimeOptions plain = Options().runtime;
   RuntimeOptions balanced = plain;
@@ -449,11 +468,14 @@ TEST_F(TrainerTest, TheLaserRecallBalanceIsLearnedStoredAndUsedWhenAskedFor) {
   ASSERT_TRUE(expected.ok());
   auto fused = Fuse(*expected, a->vision, shared->laser_weight);
   ASSERT_TRUE(fused.ok());
+  double moved = 0;
   for (int c = 0; c < k; ++c) {
     EXPECT_NEAR(b->laser.p[c], expected->p[c], 1e-12) << c;
     EXPECT_NEAR(b->fused.p[c], fused->p[c], 1e-12) << c;
     EXPECT_DOUBLE_EQ(b->vision.p[c], a->vision.p[c]) << c;
+    moved = std::max(moved, std::abs(b->laser.p[c] - a->laser.p[c]));
   }
+  EXPECT_GT(moved, 1e-3) << "the balance should change the laser answer";
 
   // A dictionary trained before the balance was fitted is refused with it
   // on, naming the rule, and still runs with it off.
@@ -474,15 +496,33 @@ TEST_F(TrainerTest, AnUpdateWithEveryCategoryRecalibratesTheLaserTemperature) {
   auto first = TrainModel(Rooms([](std::size_t i) { return i % 2 == 0; }), CategorySet::Default(),
                           Options(), &pool);
   ASSERT_TRUE(first.ok()) << first.status().ToString();
-  auto all = UpdateModel(*first, Rooms([](std::size_t i) { return i % 2 == 1; }), Options(), &pool);
+  // The current balance of the mean vote, set by hand: LR at the top of
+  // the trainer's grid (log w = 3), the others at 1.
+  RoomModel current = *first;
+  ASSERT_EQ(current.laser_balance.size(), 4u);
+  ASSERT_EQ(current.laser_balance[0].vote, LaserVote::kMean);
+  ASSERT_FALSE(current.laser_balance[0].temperature);
+  current.laser_balance[0].weight.assign(CategorySet::Default().size(), 1.0);
+  current.laser_balance[0].weight[0] = std::exp(3.0);
+  auto all = UpdateModel(current, Rooms([](std::size_t i) { return i % 2 == 1; }), Options(), &pool);
   ASSERT_TRUE(all.ok()) << all.status().ToString();
   EXPECT_GT(all->laser_temperature_mean, 0);
   EXPECT_NE(all->laser_temperature_mean, first->laser_temperature_mean)
       << "new rooms of every category: τ is recalibrated on them";
-  // The balance is refitted with it, on the new rooms, for every rule.
+  // The balance is refitted with it for every rule, and blended with the
+  // current one by room counts (6 and 6): LR's log-weight moves to the mean
+  // of 3 and the new rooms' fit, within [-3, 3], so into [0, 3); it stays at
+  // 3 only if the new rooms alone would put it there.
   ASSERT_EQ(all->laser_balance.size(), 4u);
   for (const LaserBalance& b : all->laser_balance) {
     EXPECT_EQ(b.weight.size(), static_cast<std::size_t>(CategorySet::Default().size()));
+  }
+  const double lr = std::log(all->laser_balance[0].weight[0]);
+  EXPECT_GE(lr, 0.0 - 1e-9);
+  EXPECT_LT(lr, 3.0 - 1e-9) << "the new rooms' fit moves the blended weight";
+  for (std::size_t c = 1; c < all->laser_balance[0].weight.size(); ++c) {
+    const double v = std::log(all->laser_balance[0].weight[c]);
+    EXPECT_LE(std::abs(v), 1.5 + 1e-9) << "half of a fit within [-3, 3], category " << c;
   }
 }
 
