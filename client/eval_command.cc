@@ -52,6 +52,7 @@ constexpr char kUsage[] =
     "V]\n"
     "                    [--variants V1,V2,...] [--laser-vote mean|best]\n"
     "                    [--laser-temperature] [--laser-shape] [--laser-balance]\n"
+    "                    [--laser-balance-std-penalty L]\n"
     "       roomcat eval summarize [--out DIR] [--against CONFIG] DRAW...\n"
     "                    several draws together; see roomcat eval summarize --help\n"
     "  Experiments (paper §7, SPEC §11):\n"
@@ -91,6 +92,9 @@ constexpr char kUsage[] =
     "  --laser-balance: each room's laser distribution weighted per category,\n"
     "  p_i ∝ w_i p_i, w fitted per fold to the training rooms' mean recall\n"
     "  (not in the paper; dictionary, tour-length, fusion).\n"
+    "  --laser-balance-std-penalty L: with --laser-balance, w maximizes the\n"
+    "  training rooms' Msr - L * Std (both in %) instead of their Msr (default\n"
+    "  0).\n"
     "  --inner-folds N: inner folds per outer fold for the honest w and the\n"
     "  normalization choice (0 = all).\n";
 
@@ -122,6 +126,7 @@ struct Args {
   // Per-category weights on the laser distribution fitted per fold to the
   // training rooms' mean recall (dictionary, tour-length, fusion).
   bool laser_balance = false;
+  double laser_balance_std_penalty = 0;  // λ of FitRecallBalance
 };
 
 std::vector<std::string> Split(const std::string& s) {
@@ -327,6 +332,7 @@ eval::LaserData LaserDataOf(const Args& args, const Rooms& rooms, LaserSet& set,
   d.calibrate_temperature = args.laser_temperature;
   if (args.laser_shape) d.shape = set.shapes;
   d.balance_recall = args.laser_balance;
+  d.balance_std_penalty = args.laser_balance_std_penalty;
   d.room_group = rooms.groups;
   d.num_categories = k;
   d.room_label = rooms.labels;
@@ -480,7 +486,10 @@ std::string Header(const Args& args, const Rooms& rooms,
     s << "Laser recall balance: each room's laser distribution is weighted "
          "per category (p_i ∝ w_i p_i), w fitted per fold on the training "
          "rooms (each without its own room's exemplars) to maximize their "
-         "mean recall (not in the paper).\n\n";
+         "mean recall";
+    if (args.laser_balance_std_penalty > 0)
+      s << " minus " << args.laser_balance_std_penalty << " × the Std of their recalls";
+    s << " (not in the paper).\n\n";
   }
   if (args.laser_shape) {
     s << "Laser shape term: each LMVG's distribution is multiplied by **p(shape "
@@ -1236,6 +1245,7 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
   }
   Args args;
   bool laser_vote_given = false;
+  bool std_penalty_given = false;
   for (size_t i = 0; i < argv.size(); ++i) {
     const std::string& a = argv[i];
     if (a == "-h" || a == "--help") {
@@ -1287,6 +1297,10 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
       args.max_images = static_cast<int>(n);
     } else if (a == "--inner-folds" && ParseNumber(v, &n) && n >= 0) {
       args.inner_folds = static_cast<int>(n);
+    } else if (a == "--laser-balance-std-penalty" &&
+               ParseNumber(v, &args.laser_balance_std_penalty) &&
+               args.laser_balance_std_penalty >= 0) {
+      std_penalty_given = true;
     } else if (a == "--vision-model") {
       args.vision_model = v;
     } else if (a == "--a-priori-variant") {
@@ -1358,6 +1372,10 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
     return refuse("--laser-vote", "it reports both votes");
   if (args.laser_balance && x != "dictionary" && x != "tour-length" && x != "fusion")
     return refuse("--laser-balance", "it applies to dictionary, tour-length and fusion");
+  if (std_penalty_given && !args.laser_balance) {
+    std::cerr << "roomcat eval: --laser-balance-std-penalty needs --laser-balance\n";
+    return 2;
+  }
   if (args.laser_shape && x == "separability")
     return refuse("--laser-shape", "it reports both, without and with the shape term");
   if (!args.variants.empty() && x != "normalization")

@@ -7,8 +7,13 @@
 namespace roomcat::categorize {
 
 Result<std::vector<double>> FitRecallBalance(const std::vector<Distribution>& rooms,
-                                             const std::vector<CategoryId>& labels, int k) {
+                                             const std::vector<CategoryId>& labels, int k,
+                                             double std_penalty) {
   if (k <= 0) return InvalidArgumentError("recall balance: no category");
+  if (!std::isfinite(std_penalty) || std_penalty < 0) {
+    return InvalidArgumentError("recall balance: Std penalty " + std::to_string(std_penalty) +
+                                " is not a finite number >= 0");
+  }
   if (rooms.size() != labels.size()) {
     return InvalidArgumentError("recall balance: " + std::to_string(rooms.size()) +
                                 " distributions for " + std::to_string(labels.size()) +
@@ -38,6 +43,7 @@ Result<std::vector<double>> FitRecallBalance(const std::vector<Distribution>& ro
     ++per_category[labels[r]];
   }
   std::vector<double> b(k, 0.0);
+  // Msr − λ·Std of the recalls, in % (the objective; Msr alone at λ = 0).
   auto msr = [&](const std::vector<double>& bias) {
     std::vector<int> hit(k, 0);
     for (size_t r = 0; r < logp.size(); ++r) {
@@ -46,14 +52,19 @@ Result<std::vector<double>> FitRecallBalance(const std::vector<Distribution>& ro
         if (logp[r][c] + bias[c] > logp[r][best] + bias[best]) best = c;
       if (best == truth[r]) ++hit[truth[r]];
     }
-    double sum = 0;
-    int rows = 0;
+    std::vector<double> recall;
     for (int c = 0; c < k; ++c) {
       if (per_category[c] == 0) continue;
-      sum += static_cast<double>(hit[c]) / per_category[c];
-      ++rows;
+      recall.push_back(100.0 * hit[c] / per_category[c]);
     }
-    return rows ? sum / rows : 0.0;
+    if (recall.empty()) return 0.0;
+    double mean = 0;
+    for (double v : recall) mean += v;
+    mean /= static_cast<double>(recall.size());
+    if (std_penalty == 0 || recall.size() < 2) return mean;
+    double ss = 0;
+    for (double v : recall) ss += (v - mean) * (v - mean);
+    return mean - std_penalty * std::sqrt(ss / static_cast<double>(recall.size() - 1));
   };
   if (!logp.empty()) {
     double current = msr(b);
@@ -67,8 +78,8 @@ Result<std::vector<double>> FitRecallBalance(const std::vector<Distribution>& ro
           std::vector<double> trial = b;
           trial[c] = v;
           const double m = msr(trial);
-          if (m > best + 1e-12 ||
-              (std::abs(m - best) <= 1e-12 && std::abs(v) < std::abs(best_b) - 1e-12)) {
+          if (m > best + 1e-9 ||
+              (std::abs(m - best) <= 1e-9 && std::abs(v) < std::abs(best_b) - 1e-12)) {
             best = m;
             best_b = v;
           }

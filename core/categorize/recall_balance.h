@@ -22,8 +22,15 @@ namespace roomcat::categorize {
 // grid {-3, -2.9, …, 3}, at most 10 rounds over the categories; ties keep
 // the smaller |b_i|, so where nothing is gained the distributions stay as
 // they are (b = 0). Returns w = exp(b). A local optimum on the grid.
+//
+// `std_penalty` λ ≥ 0: maximize Msr − λ·Std of those recalls instead (both
+// in %, Std with the n−1 denominator as in eval/metrics.h), so that a
+// balance which buys mean recall by starving one category loses to a more
+// even one. λ = 0 is the plain mean recall. INVALID_ARGUMENT for λ < 0 or
+// not finite.
 Result<std::vector<double>> FitRecallBalance(const std::vector<Distribution>& rooms,
-                                             const std::vector<CategoryId>& labels, int k);
+                                             const std::vector<CategoryId>& labels, int k,
+                                             double std_penalty = 0.0);
 
 // p_i ∝ w_i p_i; unavailable distributions are returned as they are.
 // INVALID_ARGUMENT when w and p differ in size.

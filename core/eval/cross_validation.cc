@@ -192,7 +192,7 @@ Result<std::vector<Distribution>> LaserTrainPredict(
       train.push_back(std::move(d));
       labels.push_back(data.room_label[r]);
     }
-    RC_ASSIGN_OR_RETURN(balance, categorize::FitRecallBalance(train, labels, k));
+    RC_ASSIGN_OR_RETURN(balance, categorize::FitRecallBalance(train, labels, k, data.balance_std_penalty));
   }
   if (stats) {
     stats->training_lmvgs = members.total();

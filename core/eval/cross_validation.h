@@ -58,6 +58,9 @@ struct LaserData {
   // Off = the paper. Not in the paper: eq. (8) favours categories whose
   // exemplars resemble everything, and Msr / Std reward equal recalls.
   bool balance_recall = false;
+  // λ ≥ 0 of FitRecallBalance: the balance maximizes Msr − λ·Std of the
+  // training rooms' recalls. 0 = their mean recall alone.
+  double balance_std_penalty = 0;
   // Per room: its fold group (the flat under leave-one-flat-out). A training
   // LMVG scored for τ or the balance leaves out the exemplars of its whole
   // group, as its test-time counterpart never has them. Empty = each room

@@ -126,6 +126,21 @@ TEST(EvalCommandTest, SeparabilityReportsTheShapeTermAndShapeAlone) {
   EXPECT_NE(tsv.find("mcabe_best_shape_map"), std::string::npos) << tsv.substr(0, 400);
 }
 
+TEST(EvalCommandTest, TheLaserBalanceStdPenaltyIsReportedWithTheBalance) {
+  testing::TempDir dir;
+  const fs::path data = TinyDataset(dir.path());
+  const fs::path out = dir.path() / "report";
+  ASSERT_EQ(RunEvalCommand({"--dataset", data.string(), "--experiment", "dictionary",
+                            "--methods", "mcabe", "--out", out.string(), "--tour-lengths", "40",
+                            "--no-vision", "--threads", "1", "--laser-balance",
+                            "--laser-balance-std-penalty", "2.5"}),
+            0);
+  const std::string report = ReadAll(out / "report.md");
+  EXPECT_NE(report.find("maximize their mean recall minus 2.5 × the Std of their recalls"),
+            std::string::npos)
+      << report;
+}
+
 TEST(EvalCommandTest, OptionsAnExperimentWouldIgnoreAreRefusedByName) {
   const std::vector<std::string> base = {"--dataset", "x", "--out", "y"};
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
@@ -141,6 +156,12 @@ TEST(EvalCommandTest, OptionsAnExperimentWouldIgnoreAreRefusedByName) {
       {{"--experiment", "dictionary", "--variants", "product"}, "--variants does not apply"},
       {{"--experiment", "baselines", "--laser-balance"}, "--laser-balance does not apply"},
       {{"--experiment", "normalization", "--laser-balance"}, "dictionary, tour-length and fusion"},
+      {{"--experiment", "dictionary", "--laser-balance-std-penalty", "1"},
+       "--laser-balance-std-penalty needs --laser-balance"},
+      {{"--experiment", "dictionary", "--laser-balance", "--laser-balance-std-penalty", "-1"},
+       "bad argument '--laser-balance-std-penalty -1'"},
+      {{"--experiment", "dictionary", "--laser-balance", "--laser-balance-std-penalty", "inf"},
+       "bad argument '--laser-balance-std-penalty inf'"},
   };
   for (const auto& [extra, expected] : cases) {
     std::vector<std::string> args = base;
