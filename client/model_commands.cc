@@ -22,11 +22,15 @@ namespace {
 constexpr char kTrainUsage[] =
     "usage: roomcat train --dataset DIR --out FILE [--method mcabe|greedy|ap]\n"
     "                     [--test-every K] [--max-images-per-room N] [--threads T]\n"
+    "                     [--laser-balance-std-penalty L]\n"
     "  Learns a dictionary (laser vocabulary, LMVG and vision exemplars) from the\n"
     "  dataset's rooms and writes it (roomcat.v1.Dictionary) to FILE, ready for\n"
     "  `roomcat dict import`. --test-every K holds out every K-th flat (default 0:\n"
     "  train on all rooms); `roomcat categorize --dataset DIR --test-every K` then\n"
-    "  categorizes exactly the held-out rooms.\n";
+    "  categorizes exactly the held-out rooms. --laser-balance-std-penalty L:\n"
+    "  the laser recall balance maximizes the training rooms' Msr - L * Std\n"
+    "  instead of their Msr (default 0; the server's learning\n"
+    "  { laser_balance_std_penalty } for its retrains).\n";
 
 constexpr char kCategorizeUsage[] =
     "usage: roomcat categorize [--oneshot] [--max-images N] ROOM_DIR...\n"
@@ -73,6 +77,7 @@ std::string Row(const v1::CategoryDistribution& d) {
 int RunTrain(const std::vector<std::string>& args) {
   std::string dataset_dir, out_path, method = "mcabe";
   long test_every = 0, max_images = -1, threads = 0;
+  double std_penalty = 0;
   for (std::size_t i = 0; i < args.size(); ++i) {
     auto next = [&](std::string* v) {
       if (i + 1 >= args.size()) return false;
@@ -86,6 +91,7 @@ int RunTrain(const std::vector<std::string>& args) {
     if (args[i] == "--test-every" && next(&v) && ParseNumber(v, &test_every) && test_every >= 0) continue;
     if (args[i] == "--max-images-per-room" && next(&v) && ParseNumber(v, &max_images) && max_images >= 0) continue;
     if (args[i] == "--threads" && next(&v) && ParseNumber(v, &threads) && threads >= 0) continue;
+    if (args[i] == "--laser-balance-std-penalty" && next(&v) && ParseNumber(v, &std_penalty)) continue;
     std::cerr << "roomcat train: bad argument '" << args[i] << "'\n" << kTrainUsage;
     return kExitUsage;
   }
@@ -98,6 +104,11 @@ int RunTrain(const std::vector<std::string>& args) {
   if (!parsed.ok()) return Fail(parsed.status());
   options.method = *parsed;
   if (max_images >= 0) options.max_images_per_room = static_cast<int>(max_images);
+  options.laser_balance_std_penalty = std_penalty;
+  if (Status s = options.Validate(); !s.ok()) {
+    std::cerr << "roomcat train: --laser-balance-std-penalty: " << s.message() << "\n";
+    return kExitUsage;
+  }
 
   auto dataset = sim::LoadDataset(dataset_dir);
   if (!dataset.ok()) return Fail(dataset.status());
@@ -149,6 +160,7 @@ int RunTrain(const std::vector<std::string>& args) {
     for (int c = 0; c < categories.size(); ++c) {
       line << (c ? ", " : " ") << categories.abbrev(c) << " " << (*b)[c];
     }
+    if (std_penalty > 0) line << " (Msr - " << std::defaultfloat << std_penalty << " * Std)";
     std::cout << line.str() << "\n";
   }
   std::cout << "wrote " << out_path << " (" << bytes.size() << " bytes)\n";

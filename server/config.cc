@@ -9,6 +9,7 @@
 #include <google/protobuf/text_format.h>
 
 #include "core/categorize/distribution.h"
+#include "core/categorize/trainer.h"
 #include "core/common/categories.h"
 #include "core/common/options.h"
 
@@ -124,6 +125,7 @@ void ApplyDefaults(v1::ServerOptions* o) {
   if (!g->has_max_dictionary_size()) g->set_max_dictionary_size(5000);
   if (!g->has_max_laser_exemplars()) g->set_max_laser_exemplars(400);
   if (!g->has_seed()) g->set_seed(1);
+  if (!g->has_laser_balance_std_penalty()) g->set_laser_balance_std_penalty(0);
 }
 
 Status ValidateServerOptions(const v1::ServerOptions& o) {
@@ -200,6 +202,8 @@ Status ValidateServerOptions(const v1::ServerOptions& o) {
                CategorySet::Default().size()),
       CheckMin("learning.max_laser_exemplars", g.max_laser_exemplars(),
                CategorySet::Default().size()),
+      CheckRange("learning.laser_balance_std_penalty", g.laser_balance_std_penalty(), 0,
+                 categorize::TrainerOptions::kMaxStdPenalty),
   });
 }
 

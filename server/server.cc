@@ -79,6 +79,7 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
   trainer.laser_mcabe.seed = options.learning().seed();
   trainer.max_vision_exemplars = options.learning().max_dictionary_size();
   trainer.max_laser_exemplars = options.learning().max_laser_exemplars();
+  trainer.laser_balance_std_penalty = options.learning().laser_balance_std_penalty();
   self->retrainer_ = std::make_unique<Retrainer>(self->training_.get(), self->registry_.get(),
                                                  trainer, self->compute_.get());
   RC_RETURN_IF_ERROR(self->registry_->LoadActiveFromStore().WithContext(

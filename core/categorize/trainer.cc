@@ -77,6 +77,8 @@ Status TrainerOptions::Validate() const {
   if (max_images_per_room < 0) return InvalidArgumentError("max_images_per_room must be >= 0");
   RC_RETURN_IF_ERROR(CheckPositive("max_laser_exemplars", max_laser_exemplars));
   RC_RETURN_IF_ERROR(CheckPositive("max_vision_exemplars", max_vision_exemplars));
+  RC_RETURN_IF_ERROR(
+      CheckRange("laser_balance_std_penalty", laser_balance_std_penalty, 0, kMaxStdPenalty));
   return CheckRange("laser_weight", laser_weight, 0, 1);
 }
 
@@ -381,7 +383,8 @@ Result<std::vector<std::vector<double>>> FitLaserRecallBalances(
     learning::AffinityProvider& psi, const std::vector<learning::ElementId>& scored,
     const std::vector<CategoryId>& labels,
     const std::vector<std::vector<learning::ElementId>>& exemplars,
-    const std::function<int(learning::ElementId)>& room_of, const std::vector<LaserRule>& rules) {
+    const std::function<int(learning::ElementId)>& room_of, const std::vector<LaserRule>& rules,
+    double std_penalty) {
   const int k = static_cast<int>(exemplars.size());
   if (scored.size() != labels.size()) {
     return InvalidArgumentError(std::to_string(scored.size()) + " scored LMVGs but " +
@@ -433,7 +436,7 @@ Result<std::vector<std::vector<double>>> FitLaserRecallBalances(
       rooms.push_back(std::move(d));
       truth.push_back(room_label[m]);
     }
-    RC_ASSIGN_OR_RETURN(std::vector<double> w, FitRecallBalance(rooms, truth, k));
+    RC_ASSIGN_OR_RETURN(std::vector<double> w, FitRecallBalance(rooms, truth, k, std_penalty));
     out.push_back(std::move(w));
   }
   return out;
@@ -448,12 +451,13 @@ Result<std::vector<LaserBalance>> FitModelLaserBalances(
     const std::vector<CategoryId>& labels,
     const std::vector<std::vector<learning::ElementId>>& exemplars,
     const std::function<int(learning::ElementId)>& room_of, double temperature_mean,
-    double temperature_best) {
+    double temperature_best, double std_penalty) {
   std::vector<LaserRule> rules = {{LaserVote::kMean, 0}, {LaserVote::kBest, 0}};
   if (temperature_mean > 0) rules.push_back({LaserVote::kMean, temperature_mean});
   if (temperature_best > 0) rules.push_back({LaserVote::kBest, temperature_best});
   RC_ASSIGN_OR_RETURN(auto weights,
-                      FitLaserRecallBalances(psi, scored, labels, exemplars, room_of, rules));
+                      FitLaserRecallBalances(psi, scored, labels, exemplars, room_of, rules,
+                                             std_penalty));
   std::vector<LaserBalance> out;
   for (std::size_t r = 0; r < rules.size(); ++r) {
     out.push_back({rules[r].vote, rules[r].temperature > 0, std::move(weights[r])});
@@ -562,7 +566,8 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
         model.laser_balance,
         FitModelLaserBalances(*psi, all, laser.labels, exemplars.members,
                               [&](learning::ElementId id) { return laser.room[id]; },
-                              model.laser_temperature_mean, model.laser_temperature_best));
+                              model.laser_temperature_mean, model.laser_temperature_best,
+                              options.laser_balance_std_penalty));
   }
   if (run.Stop()) return Cancelled();
 
@@ -727,7 +732,8 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
         laser_temperature = {t[0], t[1]};
         RC_ASSIGN_OR_RETURN(std::vector<LaserBalance> fresh,
                             FitModelLaserBalances(*psi, scored, laser.labels, stacked.members,
-                                                  room_of, t[0], t[1]));
+                                                  room_of, t[0], t[1],
+                                                  options.laser_balance_std_penalty));
         laser_balance = BlendLaserBalances(current.laser_balance,
                                            current.training_sessions.size(), std::move(fresh),
                                            new_rooms.size());

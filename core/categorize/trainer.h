@@ -35,6 +35,11 @@ struct TrainerOptions {
   learning::AffinityPropagationOptions ap;
   int max_images_per_room = 20;        // images beyond this are not used for training
   double laser_weight = 0.88;          // fusion weight stored in the model
+  // λ of the laser recall balance: its weights maximize the training rooms'
+  // Msr − λ·Std instead of their Msr (FitRecallBalance). 0 = Msr alone; at
+  // most kMaxStdPenalty (beyond it the fit is "equal recalls at any cost").
+  double laser_balance_std_penalty = 0;
+  static constexpr double kMaxStdPenalty = 100;
   // Incremental training (UpdateModel): most exemplars a modality's
   // dictionary may hold; beyond it another mini-batch epoch compresses the
   // stacked exemplars (paper §5.2 online mode).
@@ -115,12 +120,13 @@ struct LaserRule {
 // would but with the exemplars of other rooms only (room_of, as for τ; -1,
 // no room, only for exemplars). A room whose own category has no exemplar
 // outside it is left out: no weight could recall it. One pass over ψ serves
-// every rule.
+// every rule. `std_penalty`: λ of FitRecallBalance.
 Result<std::vector<std::vector<double>>> FitLaserRecallBalances(
     learning::AffinityProvider& psi, const std::vector<learning::ElementId>& scored,
     const std::vector<CategoryId>& labels,
     const std::vector<std::vector<learning::ElementId>>& exemplars,
-    const std::function<int(learning::ElementId)>& room_of, const std::vector<LaserRule>& rules);
+    const std::function<int(learning::ElementId)>& room_of, const std::vector<LaserRule>& rules,
+    double std_penalty = 0.0);
 
 Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
                              const CategorySet& categories, const TrainerOptions& options,

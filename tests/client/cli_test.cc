@@ -60,6 +60,13 @@ TEST(CliTest, UsageErrorsExitTwo) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--deadline"), std::string::npos) << r.err;
   EXPECT_EQ(RunProcess({ROOMCAT_BIN, "--server", "nocolon", "health"}).exit_code, 2);
+  // Checked before the dataset is read, so the missing one is not reached.
+  auto penalty = RunProcess({ROOMCAT_BIN, "train", "--dataset", "/nonexistent", "--out", "m.pb",
+                             "--laser-balance-std-penalty", "200"});
+  EXPECT_EQ(penalty.exit_code, 2) << penalty.out << penalty.err;
+  EXPECT_NE(penalty.err.find("laser_balance_std_penalty must be in [0, 100], got 200"),
+            std::string::npos)
+      << penalty.err;
 }
 
 TEST(CliTest, ServerRejectsABadConfigNamingTheField) {

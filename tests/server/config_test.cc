@@ -24,6 +24,10 @@ TEST(ConfigTest, EmptyConfigGivesTheDocumentedDefaults) {
   EXPECT_DOUBLE_EQ(o->matching().sigma_alpha(), 0.35);
   EXPECT_EQ(o->laser().tour_length(), 225);
   EXPECT_EQ(o->vision().resize_width(), 500);
+  EXPECT_DOUBLE_EQ(o->learning().laser_balance_std_penalty(), 0.0);
+  auto penalized = ParseServerOptions("learning { laser_balance_std_penalty: 2 }");
+  ASSERT_TRUE(penalized.ok()) << penalized.status().ToString();
+  EXPECT_DOUBLE_EQ(penalized->learning().laser_balance_std_penalty(), 2.0);
 }
 
 TEST(ConfigTest, SetFieldsOverrideDefaults) {
@@ -76,6 +80,10 @@ TEST(ConfigTest, OutOfRangeValuesNameTheField) {
       {"laser { vote: \"max\" }", "laser.vote must be \"mean\" (eq. 8) or \"best\", got 'max'"},
       {"listen_address: \"nocolon\"", "listen_address"},
       {"tls { cert_path: \"a.pem\" }", "tls.key_path"},
+      {"learning { laser_balance_std_penalty: -1 }",
+       "learning.laser_balance_std_penalty must be in [0, 100], got -1"},
+      {"learning { laser_balance_std_penalty: inf }", "learning.laser_balance_std_penalty"},
+      {"learning { laser_balance_std_penalty: nan }", "learning.laser_balance_std_penalty"},
   };
   for (const Case& c : cases) {
     auto o = ParseServerOptions(c.text);

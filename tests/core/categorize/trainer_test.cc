@@ -170,6 +170,52 @@ TEST(LaserBalanceTest, TheBalanceRaisesTheCategoryEquationEightUnderCallsOnOther
   EXPECT_NE(roomless.status().message().find("scored LMVG 0 has no room"), std::string::npos);
 }
 
+TEST(LaserBalanceTest, AStdPenaltyReachesTheFitAndIsBoundedInTheOptions) {
+  // 25 one-LMVG rooms and one exemplar per category from no room (elements
+  // 25, 26), with ψ to them 0.5 and 0.5·e^l: the mean vote gives each room
+  // log(p_1 / p_0) = l. The l are those of RecallBalanceTest's Std-penalty
+  // case, where the plain fit moves log(w_1 / w_0) to 1.1 (recalls 100 /
+  // 60) and λ = 0.5 to 2.6 (80 / 75).
+  std::vector<double> l(4, -6.05);
+  l.push_back(-2.05);
+  for (int i = 0; i < 12; ++i) l.push_back(-1.05);
+  for (int i = 0; i < 3; ++i) l.push_back(-2.55);
+  for (int i = 0; i < 5; ++i) l.push_back(-8.05);
+  const int rooms = static_cast<int>(l.size()), all = rooms + 2;
+  std::vector<double> m(all * all, 0.0);
+  for (int a = 0; a < all; ++a) m[a * all + a] = 1.0;
+  for (int r = 0; r < rooms; ++r) {
+    m[r * all + rooms] = m[rooms * all + r] = 0.5;
+    m[r * all + rooms + 1] = m[(rooms + 1) * all + r] = 0.5 * std::exp(l[r]);
+  }
+  auto psi = std::move(learning::DenseAffinityProvider::Create(all, m)).value();
+  std::vector<learning::ElementId> scored;
+  std::vector<CategoryId> labels;
+  for (int r = 0; r < rooms; ++r) {
+    scored.push_back(r);
+    labels.push_back(r < 5 ? 0 : 1);
+  }
+  const std::vector<std::vector<learning::ElementId>> exemplars = {{rooms}, {rooms + 1}};
+  const auto room_of = [&](learning::ElementId e) { return e < rooms ? static_cast<int>(e) : -1; };
+  const std::vector<LaserRule> rules = {{LaserVote::kMean, 0}};
+  auto plain = FitLaserRecallBalances(*psi, scored, labels, exemplars, room_of, rules);
+  auto even = FitLaserRecallBalances(*psi, scored, labels, exemplars, room_of, rules, 0.5);
+  ASSERT_TRUE(plain.ok() && even.ok()) << plain.status().ToString() << even.status().ToString();
+  EXPECT_NEAR(std::log((*plain)[0][1] / (*plain)[0][0]), 1.1, 1e-9);
+  EXPECT_NEAR(std::log((*even)[0][1] / (*even)[0][0]), 2.6, 1e-9);
+
+  TrainerOptions options;
+  EXPECT_TRUE(options.Validate().ok());
+  for (double bad : {-0.5, 101.0, std::nan("")}) {
+    options.laser_balance_std_penalty = bad;
+    const Status s = options.Validate();
+    ASSERT_FALSE(s.ok()) << bad;
+    EXPECT_NE(s.message().find("laser_balance_std_penalty must be in [0, 100]"),
+              std::string::npos)
+        << s.message();
+  }
+}
+
 TEST_F(TrainerTest, UpdateStacksTheNewRoomsOntoTheCurrentExemplars) {
   ThreadPool pool({.num_threads = 2});
   // Rooms are sorted by category: even indices hold one room per category.
