@@ -554,18 +554,16 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
     run.Tell("laser temperature", 0.55);
     std::vector<learning::ElementId> all(laser.graphs.size());
     for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<learning::ElementId>(i);
-    RC_ASSIGN_OR_RETURN(
-        std::vector<double> t,
-        CalibrateLaserTemperature(*psi, all, laser.labels, exemplars.members,
-                                  [&](learning::ElementId id) { return laser.room[id]; },
-                                  {LaserVote::kMean, LaserVote::kBest}));
+    const auto room_of = [&](learning::ElementId id) { return laser.room[id]; };
+    RC_ASSIGN_OR_RETURN(std::vector<double> t,
+                        CalibrateLaserTemperature(*psi, all, laser.labels, exemplars.members,
+                                                  room_of, {LaserVote::kMean, LaserVote::kBest}));
     model.laser_temperature_mean = t[0];
     model.laser_temperature_best = t[1];
     run.Tell("laser recall balance", 0.57);
     RC_ASSIGN_OR_RETURN(
         model.laser_balance,
-        FitModelLaserBalances(*psi, all, laser.labels, exemplars.members,
-                              [&](learning::ElementId id) { return laser.room[id]; },
+        FitModelLaserBalances(*psi, all, laser.labels, exemplars.members, room_of,
                               model.laser_temperature_mean, model.laser_temperature_best,
                               options.laser_balance_std_penalty));
   }
