@@ -203,6 +203,32 @@ TEST_F(SessionTest, WithTheRecallBalanceOnTheStreamedLaserAnswerIsTheBalancedOne
   EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
   EXPECT_NE(refused.status().message().find("turn laser.balance off"), std::string::npos)
       << refused.status().message();
+  // A stored weight out of bounds is stored as sent (the bytes are the
+  // client's) but refused at activation by name; the active version stays
+  // and answers as before.
+  categorize::RoomModel bad = balanced;
+  for (auto& b : bad.laser_balance) b.weight[2] = 0.0;
+  auto bad_info =
+      c.ImportDictionary(storage::SerializeDictionary(categorize::ModelToProto(bad)), {});
+  ASSERT_TRUE(bad_info.ok()) << bad_info.status().ToString();
+  auto bad_refused = c.ActivateDictionary(bad_info->version());
+  ASSERT_FALSE(bad_refused.ok());
+  EXPECT_EQ(bad_refused.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(bad_refused.status().message().find("weight of bathroom = 0; it must be in [1e-6, "
+                                                "1e6]"),
+            std::string::npos)
+      << bad_refused.status().message();
+  EXPECT_EQ(c.GetDictionary("")->version(), info->version());
+  const auto& room = (*rooms_)[0];
+  auto again = c.StreamSession(Recorded(room), nullptr);
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  auto offline = categorize::CategorizeSession(**plain, room.session);
+  ASSERT_TRUE(offline.ok());
+  auto laser = categorize::ApplyRecallBalance(offline->laser, *balance);
+  ASSERT_TRUE(laser.ok());
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_NEAR(again->laser().probabilities(k).probability(), laser->p[k], 1e-9) << k;
+  }
 }
 
 TEST_F(SessionTest, SixteenConcurrentSessionsAllFinish) {
