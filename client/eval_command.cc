@@ -42,10 +42,11 @@ using Clock = std::chrono::steady_clock;
 
 constexpr char kUsage[] =
     "usage: roomcat eval --dataset DIR --experiment NAME --out REPORT_DIR\n"
-    "                    [--folds room|flat] [--seed S] [--threads N] "
+    "                    [--folds room|flat[:K]] [--seed S] [--threads N] "
     "[--cache-dir DIR]\n"
     "                    [--tour-lengths 100,150,...] [--methods "
     "greedy,ap,mcabe]\n"
+    "                    [--vision-methods greedy,ap,mcabe]\n"
     "                    [--vision-model builtin|yolo] [--max-images-per-room "
     "N]\n"
     "                    [--inner-folds N] [--no-vision] [--a-priori-variant "
@@ -59,7 +60,9 @@ constexpr char kUsage[] =
     "    tour-length  laser MCABE for each short-tour length (Table 2)\n"
     "    dictionary   greedy / AP / MCABE laser dictionaries (Table 3) and "
     "the\n"
-    "                 greedy vision dictionary (Table 5, greedy row)\n"
+    "                 the vision dictionaries of --vision-methods (Table 5;\n"
+    "                 default greedy: AP and MCABE are learned once per fold,\n"
+    "                 so pair them with few folds, e.g. --folds flat:10)\n"
     "    fusion       laser, vision, fused (Tables 6, 7), the w sweep (Fig. "
     "14),\n"
     "                 w by inner cross-validation, confidence box plots (Fig. "
@@ -95,13 +98,16 @@ constexpr char kUsage[] =
     "  --laser-balance-std-penalty L: with --laser-balance, w maximizes the\n"
     "  training rooms' Msr - L * Std (both in %) instead of their Msr (default\n"
     "  0).\n"
+    "  --folds room|flat: one fold per room (the paper) or per flat;\n"
+    "  room:K|flat:K: K folds of whole rooms / flats, shuffled with --seed\n"
+    "  and dealt round-robin.\n"
     "  --inner-folds N: inner folds per outer fold for the honest w and the\n"
     "  normalization choice (0 = all).\n";
 
 struct Args {
   fs::path dataset, out, cache;
   std::string experiment;
-  eval::FoldScheme folds = eval::FoldScheme::kLeaveOneRoomOut;
+  eval::FoldPlan folds;  // leave-one-room-out unless --folds
   uint64_t seed = 1;
   int threads = 2;
   std::vector<int> tour_lengths = {100, 150, 200, 225, 250};
@@ -109,6 +115,9 @@ struct Args {
   std::vector<DictionaryMethod> methods = {
       DictionaryMethod::kGreedy, DictionaryMethod::kAffinityPropagation,
       DictionaryMethod::kMcabe};
+  // Vision dictionaries of the dictionary experiment: AP and MCABE are
+  // learned once per fold (greedy needs no learning), so they are opt-in.
+  std::vector<DictionaryMethod> vision_methods = {DictionaryMethod::kGreedy};
   std::string vision_model = "yolo";
   int max_images = 5;
   int inner_folds = 20;
@@ -188,7 +197,8 @@ Result<Rooms> LoadRooms(const Args& args, const CategorySet& categories) {
     r.labels.push_back(c);
     flats.push_back(e.flat_id());
   }
-  r.groups = eval::GroupsOf(flats, args.folds);
+  std::vector<int> labels(r.labels.begin(), r.labels.end());
+  RC_ASSIGN_OR_RETURN(r.groups, eval::GroupsOf(flats, labels, args.folds, args.seed));
   RC_ASSIGN_OR_RETURN(r.folds, eval::MakeFolds(r.groups));
   return r;
 }
@@ -464,7 +474,7 @@ std::string Header(const Args& args, const Rooms& rooms,
     << "Dataset `" << args.dataset.string() << "` (preset "
     << rooms.dataset.manifest.preset() << ", seed "
     << rooms.dataset.manifest.seed() << ", " << rooms.ids.size() << " rooms); "
-    << "leave-one-" << eval::FoldSchemeName(args.folds) << "-out, "
+    << args.folds.Describe(args.seed) << ", "
     << rooms.folds.size() << " folds; seed " << args.seed << "; "
     << args.threads << " threads.\n\n"
     << "The laser part vocabulary is learned once from every room's scans "
@@ -553,26 +563,44 @@ int RunDictionary(const Args& args, const Rooms& rooms,
     auto vdata =
         BuildVisionData(args, rooms, categories.size(), &extractor, pool);
     if (!vdata.ok()) return Fail(vdata.status());
-    const auto t = Clock::now();
-    auto nn = eval::VisionNeighbours::Compute(*vdata, rooms.groups, pool);
-    if (!nn.ok()) return Fail(nn.status());
-    auto run =
-        eval::VisionCrossValidate(*vdata, *nn, rooms.groups, rooms.folds, pool);
-    if (!run.ok()) return Fail(run.status());
     md << "## Vision (" << extractor << ", first " << args.max_images
-       << " images per room)\n\n";
-    auto ms = Report(run->rooms, rooms.labels, categories,
-                     args.out / "vision_greedy.svg",
-                     "Vision, greedy (" + extractor + ")", &md);
-    if (!ms.ok()) return Fail(ms.status());
-    rows.push_back(
-        {"vision greedy", *ms,
-         std::to_string(vdata->parts.rows()) + " parts; " + Elapsed(t)});
-    md << "Vision AP and MCABE are not run under cross-validation here (one "
-          "mini-batch MCABE "
-          "over all training parts per fold is too slow for this machine).\n\n";
-    runs.push_back(std::move(run->rooms));
-    names.push_back("vision_greedy");
+       << " images per room, " << vdata->parts.rows() << " parts)\n\n";
+    for (DictionaryMethod method : args.vision_methods) {
+      const std::string name = categorize::DictionaryMethodName(method);
+      const auto t = Clock::now();
+      Result<eval::CvRun> run = InternalError("not run");
+      std::string learned;
+      if (method == DictionaryMethod::kGreedy) {
+        auto nn = eval::VisionNeighbours::Compute(*vdata, rooms.groups, pool);
+        if (!nn.ok()) return Fail(nn.status());
+        run = eval::VisionCrossValidate(*vdata, *nn, rooms.groups, rooms.folds,
+                                        pool);
+        learned = "all training parts";
+      } else {
+        ProgressBar bar("vision " + name + " folds");
+        run = eval::VisionDictionaryCrossValidate(
+            *vdata, rooms.groups, rooms.folds, method, trainer, pool,
+            [&](int d, int n) {
+              bar.Update(static_cast<double>(d) / n,
+                         std::to_string(d) + "/" + std::to_string(n));
+            });
+        if (run.ok()) bar.Done();
+        if (run.ok())
+          learned = F2(static_cast<double>(run->exemplars_total) / run->folds) +
+                    " exemplars per fold";
+      }
+      if (!run.ok()) return Fail(run.status());
+      md << "### Vision, " << name << " (" << learned << ")\n\n";
+      auto ms = Report(run->rooms, rooms.labels, categories,
+                       args.out / ("vision_" + name + ".svg"),
+                       "Vision, " + name + " (" + extractor + ")", &md);
+      if (!ms.ok()) return Fail(ms.status());
+      rows.push_back({"vision " + name, *ms,
+                      learned + "; " + std::to_string(vdata->parts.rows()) +
+                          " parts; " + Elapsed(t)});
+      runs.push_back(std::move(run->rooms));
+      names.push_back("vision_" + name);
+    }
   }
   md << "## Summary\n\n"
      << eval::MeasuresTable("configuration", rows) << "\nTotal "
@@ -1115,7 +1143,7 @@ int RunSeparability(const Args& args, const Rooms& rooms,
   if (!mean.ok()) return Fail(mean.status());
   md << "\n## Mean ψ between categories\n\nRow = category of one LMVG, "
         "column = category of the other; pairs of LMVGs from the same "
-     << eval::FoldSchemeName(args.folds)
+     << (args.folds.k == 0 ? eval::FoldSchemeName(args.folds.scheme) : "fold")
      << " excluded; the row's largest value in bold. A category whose row "
         "maximum is not on the diagonal is, on average, more like another "
         "category than like itself.\n\n| | ";
@@ -1246,6 +1274,7 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
   Args args;
   bool laser_vote_given = false;
   bool std_penalty_given = false;
+  bool vision_methods_given = false;
   for (size_t i = 0; i < argv.size(); ++i) {
     const std::string& a = argv[i];
     if (a == "-h" || a == "--help") {
@@ -1283,7 +1312,7 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
     } else if (a == "--experiment") {
       args.experiment = v;
     } else if (a == "--folds") {
-      auto s = eval::ParseFoldScheme(v);
+      auto s = eval::ParseFoldPlan(v);
       if (!s.ok()) {
         std::cerr << "roomcat eval: " << s.status().message() << "\n";
         return 2;
@@ -1333,6 +1362,14 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
     } else if (a == "--methods") {
       if (!ParseList(v, categorize::ParseDictionaryMethod, &args.methods))
         return 2;
+    } else if (a == "--vision-methods") {
+      if (!ParseList(v, categorize::ParseDictionaryMethod, &args.vision_methods))
+        return 2;
+      if (args.vision_methods.empty()) {
+        std::cerr << "roomcat eval: --vision-methods needs at least one of greedy, ap, mcabe\n";
+        return 2;
+      }
+      vision_methods_given = true;
     } else {
       std::cerr << "roomcat eval: bad argument '" << a << " " << v << "'\n"
                 << kUsage;
@@ -1380,6 +1417,12 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
     return refuse("--laser-shape", "it reports both, without and with the shape term");
   if (!args.variants.empty() && x != "normalization")
     return refuse("--variants", "only the normalization experiment compares variants");
+  if (vision_methods_given && x != "dictionary")
+    return refuse("--vision-methods", "only the dictionary experiment compares vision dictionaries");
+  if (vision_methods_given && !args.vision) {
+    std::cerr << "roomcat eval: --vision-methods and --no-vision contradict each other\n";
+    return 2;
+  }
   const CategorySet& categories = CategorySet::Default();
   auto rooms = LoadRooms(args, categories);
   if (!rooms.ok()) return Fail(rooms.status());
@@ -1393,6 +1436,8 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
   categorize::TrainerOptions trainer;
   trainer.laser_mcabe.seed = args.seed;
   trainer.ap.seed = args.seed;
+  trainer.vision_batching.seed = args.seed;
+  trainer.vision_batching.mcabe.seed = args.seed;
   if (args.experiment == "dictionary")
     return RunDictionary(args, *rooms, categories, trainer, &pool);
   if (args.experiment == "tour-length")

@@ -300,12 +300,15 @@ Result<double> VisionTemperature(
   return cal.temperature;
 }
 
-Result<Distribution> VisionPredict(const VisionData& data,
-                                   const VisionNeighbours& nn, int room,
-                                   int excluded_group, double temperature) {
+namespace {
+
+// The vision distribution of `room`: per image, the soft vote of its parts
+// (CategorizeImage), each part's category affinities given by best(part, c);
+// per room, the vote of its images (VoteRoom). Unavailable without a part.
+template <typename Best>
+Result<Distribution> VoteRoomParts(const VisionData& data, int room,
+                                   double temperature, const Best& best) {
   const int k = data.num_categories;
-  // Per image: the soft vote of its parts (CategorizeImage); per room: of its
-  // images (VoteRoom).
   std::vector<std::vector<double>> images;
   std::vector<double> sum(k, 0.0);
   int current = -1, parts_in_image = 0;
@@ -319,13 +322,13 @@ Result<Distribution> VisionPredict(const VisionData& data,
     parts_in_image = 0;
   };
   Eigen::RowVectorXf row(k);
-  for (int i = 0; i < nn.num_parts(); ++i) {
+  for (int i = 0; i < static_cast<int>(data.part_room.size()); ++i) {
     if (data.part_room[i] != room) continue;
     if (data.part_image[i] != current) {
       close_image();
       current = data.part_image[i];
     }
-    for (int c = 0; c < k; ++c) row[c] = nn.Best(i, c, excluded_group);
+    for (int c = 0; c < k; ++c) row[c] = best(i, c);
     const std::vector<double> p = vision::TemperatureSoftmax(row, temperature);
     for (int c = 0; c < k; ++c) sum[c] += p[c];
     ++parts_in_image;
@@ -334,6 +337,59 @@ Result<Distribution> VisionPredict(const VisionData& data,
   if (images.empty()) return Distribution::Unavailable(k);
   RC_ASSIGN_OR_RETURN(std::vector<double> p, vision::VoteRoom(images));
   return Distribution{std::move(p), true};
+}
+
+// Entry (i, c): the largest affinity of part i to an exemplar of category c
+// (`exemplars`, part ids per category) whose group is not part i's own;
+// -inf when there is none.
+Eigen::MatrixXf BestOutsideOwnGroup(
+    const VisionData& data, const std::vector<int>& group_of_room,
+    const std::vector<std::vector<learning::ElementId>>& exemplars,
+    ThreadPool* pool) {
+  const int n = static_cast<int>(data.parts.rows());
+  const int k = data.num_categories;
+  std::vector<int> ids, label, group;
+  for (int c = 0; c < static_cast<int>(exemplars.size()); ++c) {
+    for (learning::ElementId e : exemplars[c]) {
+      ids.push_back(static_cast<int>(e));
+      label.push_back(c);
+      group.push_back(group_of_room[data.part_room[e]]);
+    }
+  }
+  const int m = static_cast<int>(ids.size());
+  vision::FeatureMatrix ex(m, data.parts.cols());
+  for (int j = 0; j < m; ++j) ex.row(j) = data.parts.row(ids[j]);
+  const Eigen::VectorXf ex_sq = ex.rowwise().squaredNorm();
+  Eigen::MatrixXf best = Eigen::MatrixXf::Constant(n, k, kNone);
+  constexpr int kBlock = 256;
+  const int blocks = (n + kBlock - 1) / kBlock;
+  ParallelFor(pool, static_cast<size_t>(blocks), [&](size_t b) {
+    const int begin = static_cast<int>(b) * kBlock;
+    const int rows = std::min(kBlock, n - begin);
+    const Eigen::MatrixXf dot = data.parts.middleRows(begin, rows) * ex.transpose();
+    for (int a = 0; a < rows; ++a) {
+      const int i = begin + a;
+      const int own = group_of_room[data.part_room[i]];
+      const float sq = data.parts.row(i).squaredNorm();
+      for (int j = 0; j < m; ++j) {
+        if (group[j] == own) continue;
+        const float v = -std::sqrt(std::max(0.0f, sq + ex_sq[j] - 2.0f * dot(a, j)));
+        float& cell = best(i, label[j]);
+        if (v > cell) cell = v;
+      }
+    }
+  });
+  return best;
+}
+
+}  // namespace
+
+Result<Distribution> VisionPredict(const VisionData& data,
+                                   const VisionNeighbours& nn, int room,
+                                   int excluded_group, double temperature) {
+  return VoteRoomParts(data, room, temperature, [&](int i, int c) {
+    return nn.Best(i, static_cast<CategoryId>(c), excluded_group);
+  });
 }
 
 Result<CvRun> LaserCrossValidate(
@@ -398,6 +454,73 @@ Result<CvRun> VisionCrossValidate(const VisionData& data,
     }
   });
   for (const Status& s : status) RC_RETURN_IF_ERROR(s);
+  return run;
+}
+
+Result<CvRun> VisionDictionaryCrossValidate(
+    const VisionData& data, const std::vector<int>& group_of_room,
+    const std::vector<Fold>& folds, categorize::DictionaryMethod method,
+    const categorize::TrainerOptions& options, ThreadPool* pool,
+    const std::function<void(int, int)>& progress) {
+  const int n = static_cast<int>(data.parts.rows());
+  const int k = data.num_categories;
+  if (static_cast<int>(data.part_room.size()) != n ||
+      static_cast<int>(data.part_image.size()) != n) {
+    return InvalidArgumentError("part_room / part_image do not match the parts");
+  }
+  std::vector<std::vector<float>> vectors(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    vectors[i].assign(data.parts.row(i).data(),
+                      data.parts.row(i).data() + data.parts.cols());
+  }
+  RC_ASSIGN_OR_RETURN(auto psi, learning::VectorAffinityProvider::Create(vectors));
+  vectors.clear();
+  CvRun run;
+  run.folds = static_cast<int>(folds.size());
+  run.rooms.assign(data.room_label.size(), Distribution::Unavailable(k));
+  run.temperature.assign(folds.size(), 0.0);
+  for (size_t f = 0; f < folds.size(); ++f) {
+    const std::string where = "fold " + std::to_string(f);
+    std::vector<char> in_train(data.room_label.size(), 0);
+    for (int r : folds[f].train) in_train[r] = 1;
+    learning::CategoryMembers members;
+    members.members.resize(static_cast<size_t>(k));
+    for (int i = 0; i < n; ++i) {
+      if (in_train[data.part_room[i]])
+        members.members[data.room_label[data.part_room[i]]].push_back(i);
+    }
+    for (int c = 0; c < k; ++c) {
+      if (members.members[c].empty()) {
+        return FailedPreconditionError(where + ": category " + std::to_string(c) +
+                                       " has no training part");
+      }
+    }
+    auto exemplars = categorize::SelectDictionary(method, *psi, members, options,
+                                                  /*vision=*/true, pool);
+    if (!exemplars.ok()) return exemplars.status().WithContext(where);
+    run.exemplars_total += exemplars->total();
+    const Eigen::MatrixXf best =
+        BestOutsideOwnGroup(data, group_of_room, exemplars->members, pool);
+    std::vector<int> rows;
+    for (int i = 0; i < n; ++i)
+      if (in_train[data.part_room[i]]) rows.push_back(i);
+    Eigen::MatrixXf train_best(static_cast<int>(rows.size()), k);
+    std::vector<CategoryId> labels(rows.size());
+    for (size_t r = 0; r < rows.size(); ++r) {
+      train_best.row(static_cast<int>(r)) = best.row(rows[r]);
+      labels[r] = data.room_label[data.part_room[rows[r]]];
+    }
+    auto cal = vision::CalibrateTemperature(train_best, labels);
+    if (!cal.ok()) return cal.status().WithContext(where);
+    run.temperature[f] = cal->temperature;
+    for (int r : folds[f].test) {
+      auto d = VoteRoomParts(data, r, cal->temperature,
+                             [&](int i, int c) { return best(i, c); });
+      if (!d.ok()) return d.status().WithContext(where);
+      run.rooms[r] = std::move(*d);
+    }
+    if (progress) progress(static_cast<int>(f) + 1, static_cast<int>(folds.size()));
+  }
   return run;
 }
 

@@ -10,6 +10,7 @@
 // label — reaches the selection or the calibration of its fold.
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "core/categorize/distribution.h"
@@ -155,6 +156,22 @@ Result<CvRun> VisionCrossValidate(const VisionData& data,
                                   const std::vector<int>& group_of_room,
                                   const std::vector<Fold>& folds,
                                   ThreadPool* pool);
+
+// Vision with a dictionary learned per fold — Affinity Propagation or
+// mini-batch MCABE (SelectDictionary's vision variant, with options.ap /
+// options.vision_batching) — from the fold's training parts alone. τ is
+// calibrated on those parts, each scored against the exemplars of other
+// groups only (as VisionTemperature does for greedy), and the held-out rooms
+// are voted as VisionPredict does. Greedy needs no per-fold selection
+// (VisionCrossValidate, one pass); AP and MCABE do, so this costs one
+// selection per fold: folds run one after another, each selection parallel on
+// `pool`; use few folds (FoldPlan k). exemplars_total = Σ over folds;
+// progress(done, total) after each fold.
+Result<CvRun> VisionDictionaryCrossValidate(
+    const VisionData& data, const std::vector<int>& group_of_room,
+    const std::vector<Fold>& folds, categorize::DictionaryMethod method,
+    const categorize::TrainerOptions& options, ThreadPool* pool,
+    const std::function<void(int, int)>& progress = nullptr);
 
 }  // namespace roomcat::eval
 

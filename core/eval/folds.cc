@@ -1,11 +1,15 @@
 #include "core/eval/folds.h"
 
 #include <algorithm>
+#include <charconv>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <random>
 #include <set>
 #include <string>
+
+#include "core/learning/seeded_random.h"
 
 namespace roomcat::eval {
 
@@ -36,6 +40,82 @@ std::vector<int> GroupsOf(const std::vector<std::string>& flat_ids,
     groups[r] = it->second;
   }
   return groups;
+}
+
+std::string FoldPlan::Describe(uint64_t seed) const {
+  if (k == 0) return std::string("leave-one-") + FoldSchemeName(scheme) + "-out";
+  return std::to_string(k) + " folds by " + FoldSchemeName(scheme) + " (seed " +
+         std::to_string(seed) + ")";
+}
+
+Result<FoldPlan> ParseFoldPlan(std::string_view text) {
+  const size_t colon = text.find(':');
+  FoldPlan plan;
+  auto scheme = ParseFoldScheme(text.substr(0, colon));
+  if (!scheme.ok()) {
+    return InvalidArgumentError("unknown fold scheme '" + std::string(text) +
+                                "' (room, flat, room:K, flat:K)");
+  }
+  plan.scheme = *scheme;
+  if (colon == std::string_view::npos) return plan;
+  const std::string count(text.substr(colon + 1));
+  int k = 0;
+  const auto [end, error] =
+      std::from_chars(count.data(), count.data() + count.size(), k);
+  if (count.empty() || error != std::errc() ||
+      end != count.data() + count.size() || k < 2) {
+    return InvalidArgumentError("fold count in '" + std::string(text) +
+                                "' must be an integer ≥ 2, got '" + count + "'");
+  }
+  plan.k = k;
+  return plan;
+}
+
+Result<std::vector<int>> GroupsOf(const std::vector<std::string>& flat_ids,
+                                  const std::vector<int>& labels,
+                                  const FoldPlan& plan, uint64_t seed) {
+  if (labels.size() != flat_ids.size()) {
+    return InvalidArgumentError("fold labels: " + std::to_string(labels.size()) +
+                                " for " + std::to_string(flat_ids.size()) + " rooms");
+  }
+  std::vector<int> unit = GroupsOf(flat_ids, plan.scheme);
+  if (plan.k == 0) return unit;
+  if (plan.k < 2) {
+    return InvalidArgumentError("fold count must be ≥ 2, got " +
+                                std::to_string(plan.k));
+  }
+  int units = 0;
+  for (int u : unit) units = std::max(units, u + 1);
+  if (plan.k > units) {
+    return InvalidArgumentError(
+        std::to_string(plan.k) + " folds by " + FoldSchemeName(plan.scheme) +
+        " need at least " + std::to_string(plan.k) + " " +
+        FoldSchemeName(plan.scheme) + "s, the dataset has " +
+        std::to_string(units));
+  }
+  std::vector<int> order(static_cast<size_t>(units));
+  for (int u = 0; u < units; ++u) order[static_cast<size_t>(u)] = u;
+  learning::SplitMix64 rng(seed);
+  learning::SeededShuffle(order, rng);
+  // Stratify: each unit keyed by its rarest category (fewest rooms in the
+  // dataset; ties by category), so the rooms of a rare category are dealt
+  // to consecutive folds instead of possibly all to one.
+  std::map<int, int> rooms_of_category;
+  for (int c : labels) ++rooms_of_category[c];
+  std::vector<std::pair<int, int>> key(static_cast<size_t>(units),
+                                       {std::numeric_limits<int>::max(), 0});
+  for (size_t r = 0; r < unit.size(); ++r) {
+    const std::pair<int, int> k{rooms_of_category[labels[r]], labels[r]};
+    key[static_cast<size_t>(unit[r])] = std::min(key[static_cast<size_t>(unit[r])], k);
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return key[static_cast<size_t>(a)] < key[static_cast<size_t>(b)];
+  });
+  std::vector<int> fold_of_unit(static_cast<size_t>(units));
+  for (int i = 0; i < units; ++i)
+    fold_of_unit[static_cast<size_t>(order[static_cast<size_t>(i)])] = i % plan.k;
+  for (int& g : unit) g = fold_of_unit[static_cast<size_t>(g)];
+  return unit;
 }
 
 namespace {

@@ -27,6 +27,31 @@ Result<FoldScheme> ParseFoldScheme(std::string_view name);  // "room" | "flat"
 std::vector<int> GroupsOf(const std::vector<std::string>& flat_ids,
                           FoldScheme scheme);
 
+// A fold scheme as written on a command line: "room" or "flat" (one fold per
+// unit), or either with ":K" — K folds, each a set of whole units: the units
+// are shuffled with a seed, ordered (stably) by the rarest category among
+// their rooms, and dealt round-robin, so every fold gets ⌊units/K⌋ or
+// ⌈units/K⌉ of them and a category's rooms spread over the folds (exactly
+// stratified for rooms; as far as whole flats allow for flats). K-fold makes per-fold learning that is too
+// slow for one fold per room (vision AP / MCABE, the baselines on `large`)
+// affordable, at the price of training on (K−1)/K of the data.
+struct FoldPlan {
+  FoldScheme scheme = FoldScheme::kLeaveOneRoomOut;
+  int k = 0;  // 0: one fold per unit; else ≥ 2
+  // "leave-one-room-out", "10 folds by flat (seed 3)".
+  std::string Describe(uint64_t seed) const;
+};
+Result<FoldPlan> ParseFoldPlan(std::string_view text);
+
+// Each room's fold under `plan`: GroupsOf(flat_ids, plan.scheme) when k = 0,
+// else the units of that scheme dealt to k folds as FoldPlan says, with
+// `labels` (one category per room) for the stratification. INVALID_ARGUMENT
+// when k exceeds the number of units (a fold would be empty) or the labels
+// do not match the rooms.
+Result<std::vector<int>> GroupsOf(const std::vector<std::string>& flat_ids,
+                                  const std::vector<int>& labels,
+                                  const FoldPlan& plan, uint64_t seed);
+
 struct Fold {
   int group = 0;           // the held-out group
   std::vector<int> train;  // room indices, ascending

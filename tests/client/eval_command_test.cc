@@ -141,6 +141,37 @@ TEST(EvalCommandTest, TheLaserBalanceStdPenaltyIsReportedWithTheBalance) {
       << report;
 }
 
+TEST(EvalCommandTest, KFoldsLearnTheVisionDictionariesOncePerFold) {
+  testing::TempDir dir;
+  sim::DatasetBuildOptions o;
+  o.preset = "procedural";
+  o.seed = 4;
+  o.out = dir.path() / "dataset";
+  o.images = "generated";
+  o.min_images = o.max_images = 1;
+  o.rooms_per_category = 3;
+  o.threads = 1;
+  o.simulation.min_tours = o.simulation.max_tours = 1;
+  o.simulation.tour.scans_per_tour = 40;
+  ASSERT_TRUE(sim::BuildDataset(o).ok());
+  const fs::path out = dir.path() / "report";
+  ASSERT_EQ(RunEvalCommand({"--dataset", o.out.string(), "--experiment", "dictionary",
+                            "--methods", "mcabe", "--vision-methods", "greedy,ap,mcabe",
+                            "--vision-model", "builtin", "--folds", "room:3", "--seed", "2",
+                            "--out", out.string(), "--tour-lengths", "40", "--threads", "2"}),
+            0);
+  const std::string report = ReadAll(out / "report.md");
+  EXPECT_NE(report.find("3 folds by room (seed 2), 3 folds"), std::string::npos) << report;
+  for (const char* m : {"greedy", "ap", "mcabe"}) {
+    EXPECT_NE(report.find("| vision " + std::string(m) + " |"), std::string::npos) << m;
+    EXPECT_TRUE(fs::exists(out / ("vision_" + std::string(m) + ".svg"))) << m;
+  }
+  EXPECT_NE(report.find("### Vision, mcabe ("), std::string::npos) << report;
+  EXPECT_NE(report.find(" exemplars per fold; "), std::string::npos);
+  const std::string tsv = ReadAll(out / "predictions.tsv");
+  EXPECT_NE(tsv.find("vision_ap"), std::string::npos) << tsv.substr(0, 400);
+}
+
 TEST(EvalCommandTest, OptionsAnExperimentWouldIgnoreAreRefusedByName) {
   const std::vector<std::string> base = {"--dataset", "x", "--out", "y"};
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
@@ -162,6 +193,14 @@ TEST(EvalCommandTest, OptionsAnExperimentWouldIgnoreAreRefusedByName) {
        "bad argument '--laser-balance-std-penalty -1'"},
       {{"--experiment", "dictionary", "--laser-balance", "--laser-balance-std-penalty", "inf"},
        "bad argument '--laser-balance-std-penalty inf'"},
+      {{"--experiment", "fusion", "--vision-methods", "ap"},
+       "--vision-methods does not apply to --experiment fusion"},
+      {{"--experiment", "dictionary", "--vision-methods", "mcabe", "--no-vision"},
+       "--vision-methods and --no-vision contradict"},
+      {{"--experiment", "dictionary", "--vision-methods", "kmeans"}, "'kmeans'"},
+      {{"--experiment", "dictionary", "--vision-methods", ","}, "at least one of greedy"},
+      {{"--experiment", "dictionary", "--folds", "flat:1"}, "'flat:1' must be an integer ≥ 2"},
+      {{"--experiment", "dictionary", "--folds", "flats"}, "unknown fold scheme 'flats'"},
   };
   for (const auto& [extra, expected] : cases) {
     std::vector<std::string> args = base;

@@ -393,6 +393,90 @@ TEST(VisionCvTest, RoomDistributionsSumToOne) {
   for (double t : run->temperature) EXPECT_GT(t, 0);
 }
 
+// Vision parts in one tight cluster per category (2 images × 4 parts per
+// room, two rooms per flat), except the "poisoned" room 0 (category 0,
+// alone in its flat): its parts sit halfway between category 1's cluster
+// and an empty corner, nearer to category 1 than to 0 or 2. Held out, it can
+// only be called category 0 if its own parts reached the dictionary of its
+// fold (distance 0); elsewhere its parts are too far from every other room
+// to mislead them, so every other room is recognised.
+struct ClusteredVision {
+  int k = 3;
+  std::vector<std::string> flats;
+  VisionData data;
+
+  ClusteredVision() {
+    std::mt19937_64 rng(21);
+    std::normal_distribution<float> g(0, 0.05f);
+    data.num_categories = k;
+    const int rooms = 13, images = 2, parts = 4, dim = 4;
+    data.parts.resize(rooms * images * parts, dim);
+    int row = 0;
+    for (int r = 0; r < rooms; ++r) {
+      const int c = r == 0 ? 0 : (r - 1) / 2 % k;
+      data.room_label.push_back(c);
+      flats.push_back(r == 0 ? "poisoned" : "flat" + std::to_string((r - 1) / 2));
+      for (int i = 0; i < images; ++i) {
+        data.image_room.push_back(r);
+        for (int p = 0; p < parts; ++p, ++row) {
+          for (int d = 0; d < dim; ++d) {
+            const float centre = r == 0 ? (d == 1 || d == 3 ? 0.5f : 0.0f) : (d == c ? 1.0f : 0.0f);
+            data.parts(row, d) = centre + g(rng);
+          }
+          data.part_room.push_back(r);
+          data.part_image.push_back(static_cast<int>(data.image_room.size()) - 1);
+        }
+      }
+    }
+  }
+};
+
+TEST(VisionCvTest, LearnedDictionariesPerFoldNeverSeeTheHeldOutFlat) {
+  const ClusteredVision w;
+  std::vector<int> labels(w.data.room_label.begin(), w.data.room_label.end());
+  auto groups = GroupsOf(w.flats, labels, *ParseFoldPlan("flat:3"), 5);
+  ASSERT_TRUE(groups.ok()) << groups.status().ToString();
+  auto folds = MakeFolds(*groups);
+  ASSERT_TRUE(folds.ok());
+  ASSERT_EQ(folds->size(), 3u);
+  ThreadPool pool({.num_threads = 2});
+  categorize::TrainerOptions options;
+  for (DictionaryMethod method :
+       {DictionaryMethod::kAffinityPropagation, DictionaryMethod::kMcabe}) {
+    SCOPED_TRACE(categorize::DictionaryMethodName(method));
+    int folds_done = 0;
+    auto run = VisionDictionaryCrossValidate(w.data, *groups, *folds, method, options, &pool,
+                                             [&](int done, int total) {
+                                               EXPECT_EQ(total, 3);
+                                               folds_done = done;
+                                             });
+    ASSERT_TRUE(run.ok()) << run.status().ToString();
+    EXPECT_EQ(folds_done, 3);
+    EXPECT_EQ(run->folds, 3);
+    // A learned dictionary: at least one exemplar per category and fold,
+    // fewer than all training parts.
+    EXPECT_GE(run->exemplars_total, 3 * w.k);
+    EXPECT_LT(run->exemplars_total, 2 * w.data.parts.rows());
+    for (double t : run->temperature) EXPECT_GT(t, 0);
+    for (size_t r = 0; r < run->rooms.size(); ++r) {
+      ASSERT_TRUE(run->rooms[r].available) << r;
+      EXPECT_NEAR(Sum(run->rooms[r]), 1.0, 1e-9);
+      const CategoryId expected = r == 0 ? 1 : w.data.room_label[r];
+      EXPECT_EQ(run->rooms[r].Map(), expected) << "room " << r;
+    }
+  }
+  // A fold without a training part of some category is refused by name.
+  Fold all_test;
+  all_test.group = 0;
+  for (int r = 0; r < 13; ++r) (w.data.room_label[r] == 2 ? all_test.test : all_test.train).push_back(r);
+  auto refused = VisionDictionaryCrossValidate(w.data, *groups, {all_test},
+                                               DictionaryMethod::kMcabe, options, &pool);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("fold 0: category 2 has no training part"),
+            std::string::npos)
+      << refused.status().message();
+}
+
 TEST(FusionEvalTest, WeightZeroIsVisionAndOneIsLaser) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(0.01, 1);
