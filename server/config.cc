@@ -252,6 +252,19 @@ categorize::RuntimeOptions RuntimeOptionsFrom(const v1::ServerOptions& o) {
   return r;
 }
 
+categorize::TrainerOptions TrainerOptionsFrom(const v1::ServerOptions& o) {
+  categorize::TrainerOptions t;
+  t.runtime = RuntimeOptionsFrom(o);
+  t.laser_weight = o.laser_weight();
+  t.vision_batching.batch_size = o.learning().batch_size();
+  t.vision_batching.seed = o.learning().seed();
+  t.laser_mcabe.seed = o.learning().seed();
+  t.max_vision_exemplars = o.learning().max_dictionary_size();
+  t.max_laser_exemplars = o.learning().max_laser_exemplars();
+  t.laser_balance_std_penalty = o.learning().laser_balance_std_penalty();
+  return t;
+}
+
 std::string ServerOptionsToText(const v1::ServerOptions& options) {
   std::string out;
   pb::TextFormat::PrintToString(options, &out);

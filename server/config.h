@@ -10,6 +10,7 @@
 #include <string_view>
 
 #include "core/categorize/model.h"
+#include "core/categorize/trainer.h"
 #include "core/common/status.h"
 #include "roomcat/v1/options.pb.h"
 
@@ -31,6 +32,11 @@ Status ValidateServerOptions(const v1::ServerOptions& options);
 // The categorization runtime options the config describes (matching, laser,
 // vision sections).
 categorize::RuntimeOptions RuntimeOptionsFrom(const v1::ServerOptions& options);
+
+// The trainer's options the config describes (its runtime from
+// RuntimeOptionsFrom, the fusion weight, the learning section): what every
+// retrain of this server, incremental or from scratch, uses.
+categorize::TrainerOptions TrainerOptionsFrom(const v1::ServerOptions& options);
 
 // `options` in protobuf text format (for `roomcatd --print-config`).
 std::string ServerOptionsToText(const v1::ServerOptions& options);

@@ -71,15 +71,8 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
   RC_RETURN_IF_ERROR(runtime.Validate().WithContext("config"));
   self->registry_ = std::make_unique<DictionaryRegistry>(self->dictionaries_.get(), runtime,
                                                          self->compute_.get());
-  categorize::TrainerOptions trainer;
-  trainer.runtime = runtime;
-  trainer.laser_weight = options.laser_weight();
-  trainer.vision_batching.batch_size = options.learning().batch_size();
-  trainer.vision_batching.seed = options.learning().seed();
-  trainer.laser_mcabe.seed = options.learning().seed();
-  trainer.max_vision_exemplars = options.learning().max_dictionary_size();
-  trainer.max_laser_exemplars = options.learning().max_laser_exemplars();
-  trainer.laser_balance_std_penalty = options.learning().laser_balance_std_penalty();
+  const categorize::TrainerOptions trainer = TrainerOptionsFrom(options);
+  RC_RETURN_IF_ERROR(trainer.Validate().WithContext("config"));
   self->retrainer_ = std::make_unique<Retrainer>(self->training_.get(), self->registry_.get(),
                                                  trainer, self->compute_.get());
   RC_RETURN_IF_ERROR(self->registry_->LoadActiveFromStore().WithContext(

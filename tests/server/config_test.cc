@@ -120,6 +120,32 @@ TEST(ConfigTest, TheLaserVoteIsTheMeanUnlessBestIsAskedFor) {
       << bad_balance.status().message();
 }
 
+TEST(ConfigTest, EveryLearningFieldReachesTheTrainer) {
+  auto o = ParseServerOptions(
+      "laser_weight: 0.7 laser { tour_length: 150 balance: true } "
+      "learning { batch_size: 1234 seed: 9 max_dictionary_size: 3210 max_laser_exemplars: 77 "
+      "laser_balance_std_penalty: 2.5 }");
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  const categorize::TrainerOptions t = TrainerOptionsFrom(*o);
+  EXPECT_DOUBLE_EQ(t.laser_weight, 0.7);
+  EXPECT_EQ(t.runtime.pipeline.local_map.scans_per_map, 150);
+  EXPECT_TRUE(t.runtime.laser_balance);
+  EXPECT_EQ(t.vision_batching.batch_size, 1234);
+  EXPECT_EQ(t.vision_batching.seed, 9u);
+  EXPECT_EQ(t.laser_mcabe.seed, 9u);
+  EXPECT_EQ(t.max_vision_exemplars, 3210);
+  EXPECT_EQ(t.max_laser_exemplars, 77);
+  EXPECT_DOUBLE_EQ(t.laser_balance_std_penalty, 2.5);
+  EXPECT_TRUE(t.Validate().ok()) << t.Validate().ToString();
+  // The defaults give the trainer's own defaults where the config documents them.
+  auto d = ParseServerOptions("");
+  ASSERT_TRUE(d.ok());
+  const categorize::TrainerOptions td = TrainerOptionsFrom(*d);
+  EXPECT_DOUBLE_EQ(td.laser_balance_std_penalty, 0.0);
+  EXPECT_DOUBLE_EQ(td.laser_weight, 0.88);
+  EXPECT_TRUE(td.Validate().ok()) << td.Validate().ToString();
+}
+
 // The `NAME.conf: |` block scalars of a Kubernetes ConfigMap, dedented.
 std::vector<std::pair<std::string, std::string>> ConfBlocks(const std::string& yaml) {
   std::vector<std::pair<std::string, std::string>> out;
