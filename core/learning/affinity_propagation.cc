@@ -27,7 +27,8 @@ double Quantile(std::vector<double>& v, double q) {
 // here with the preference). Returns local exemplar indices.
 std::vector<int> RunOneCategory(std::vector<double> s, int n,
                                 const AffinityPropagationOptions& options,
-                                SplitMix64& rng, ApCategoryReport* report) {
+                                SplitMix64& rng, ThreadPool* pool,
+                                ApCategoryReport* report) {
   auto at = [n](std::vector<double>& m, int i, int k) -> double& {
     return m[static_cast<size_t>(i) * n + k];
   };
@@ -47,47 +48,72 @@ std::vector<int> RunOneCategory(std::vector<double> s, int n,
 
   const double lambda = options.damping;
   std::vector<double> r(s.size(), 0.0), a(s.size(), 0.0);
+  std::vector<double> col(static_cast<size_t>(n));
   std::vector<char> exemplar(n, 0);
   int stable = 0;
   bool converged = false;
   int it = 0;
+  // Each pass splits its rows (the column sums: their columns) into blocks
+  // run on `pool`; every entry is computed by one thread in the order a
+  // single thread would use, so the result does not depend on the threads.
+  constexpr int kBlock = 64;
+  const size_t blocks = static_cast<size_t>((n + kBlock - 1) / kBlock);
+  const auto block_range = [n](size_t b) {
+    const int begin = static_cast<int>(b) * kBlock;
+    return std::pair<int, int>{begin, std::min(n, begin + kBlock)};
+  };
   for (; it < options.max_iterations; ++it) {
     // Responsibilities: r(i,k) = s(i,k) − max_{k'≠k} (a(i,k') + s(i,k')).
-    for (int i = 0; i < n; ++i) {
-      double max1 = kNegInf, max2 = kNegInf;
-      int arg1 = -1;
-      for (int k = 0; k < n; ++k) {
-        const double v = at(a, i, k) + at(s, i, k);
-        if (v > max1) {
-          max2 = max1;
-          max1 = v;
-          arg1 = k;
-        } else if (v > max2) {
-          max2 = v;
+    ParallelFor(pool, blocks, [&](size_t b) {
+      const auto [begin, end] = block_range(b);
+      for (int i = begin; i < end; ++i) {
+        const double* si = &s[static_cast<size_t>(i) * n];
+        const double* ai = &a[static_cast<size_t>(i) * n];
+        double* ri = &r[static_cast<size_t>(i) * n];
+        double max1 = kNegInf, max2 = kNegInf;
+        int arg1 = -1;
+        for (int k = 0; k < n; ++k) {
+          const double v = ai[k] + si[k];
+          if (v > max1) {
+            max2 = max1;
+            max1 = v;
+            arg1 = k;
+          } else if (v > max2) {
+            max2 = v;
+          }
+        }
+        for (int k = 0; k < n; ++k) {
+          const double update = si[k] - (k == arg1 ? max2 : max1);
+          ri[k] = lambda * ri[k] + (1 - lambda) * update;
         }
       }
-      for (int k = 0; k < n; ++k) {
-        const double update = at(s, i, k) - (k == arg1 ? max2 : max1);
-        at(r, i, k) = lambda * at(r, i, k) + (1 - lambda) * update;
-      }
-    }
+    });
     // Availabilities: a(i,k) = min(0, r(k,k) + Σ_{i'∉{i,k}} max(0, r(i',k)));
-    // a(k,k) = Σ_{i'≠k} max(0, r(i',k)).
-    for (int k = 0; k < n; ++k) {
-      double col = at(r, k, k);
+    // a(k,k) = Σ_{i'≠k} max(0, r(i',k)). The column sums walk the rows in
+    // order (i' = 0, 1, …) within a block of columns: a plain column walk of
+    // an n×n matrix misses the cache at every step once n is a few thousand.
+    ParallelFor(pool, blocks, [&](size_t b) {
+      const auto [begin, end] = block_range(b);
+      for (int k = begin; k < end; ++k) col[k] = at(r, k, k);
       for (int i = 0; i < n; ++i) {
-        if (i != k) col += std::max(0.0, at(r, i, k));
-      }
-      for (int i = 0; i < n; ++i) {
-        double update;
-        if (i == k) {
-          update = col - at(r, k, k);
-        } else {
-          update = std::min(0.0, col - std::max(0.0, at(r, i, k)));
+        const double* ri = &r[static_cast<size_t>(i) * n];
+        for (int k = begin; k < end; ++k) {
+          if (i != k) col[k] += std::max(0.0, ri[k]);
         }
-        at(a, i, k) = lambda * at(a, i, k) + (1 - lambda) * update;
       }
-    }
+    });
+    ParallelFor(pool, blocks, [&](size_t b) {
+      const auto [begin, end] = block_range(b);
+      for (int i = begin; i < end; ++i) {
+        const double* ri = &r[static_cast<size_t>(i) * n];
+        double* ai = &a[static_cast<size_t>(i) * n];
+        for (int k = 0; k < n; ++k) {
+          const double update =
+              i == k ? col[k] - ri[k] : std::min(0.0, col[k] - std::max(0.0, ri[k]));
+          ai[k] = lambda * ai[k] + (1 - lambda) * update;
+        }
+      }
+    });
     bool same = true;
     int count = 0;
     for (int k = 0; k < n; ++k) {
@@ -178,7 +204,7 @@ Result<AffinityPropagationResult> RunAffinityPropagation(
       if (!e.ok())
         return e.WithContext("affinity propagation, " + elements.Label(j));
     }
-    for (int l : RunOneCategory(std::move(s), n, options, rng, &report)) {
+    for (int l : RunOneCategory(std::move(s), n, options, rng, pool, &report)) {
       result.exemplars.members[j].push_back(ids[l]);
     }
     std::sort(result.exemplars.members[j].begin(),

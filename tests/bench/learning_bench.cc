@@ -9,6 +9,10 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <memory>
+
+#include "core/common/thread_pool.h"
 #include "core/learning/affinity_propagation.h"
 #include "core/learning/mcabe.h"
 #include "core/learning/minibatch.h"
@@ -101,13 +105,17 @@ BENCHMARK(BM_MiniBatchPeakMemory)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
+// range(1): threads (0 = no pool, the calling thread alone).
 void BM_AffinityPropagation(benchmark::State& state) {
   const testing::PointSet p = Data(static_cast<int>(state.range(0)));
   auto psi = testing::DenseRbf(p, kSigma);
   const CategoryMembers elements = testing::Members(p);
+  const int threads = static_cast<int>(state.range(1));
+  std::unique_ptr<ThreadPool> pool;
+  if (threads > 0) pool = std::make_unique<ThreadPool>(ThreadPoolOptions{.num_threads = threads});
   AffinityPropagationResult last;
   for (auto _ : state) {
-    auto r = RunAffinityPropagation(*psi, elements);
+    auto r = RunAffinityPropagation(*psi, elements, {}, pool.get());
     if (!r.ok()) {
       state.SkipWithError(r.status().ToString().c_str());
       return;
@@ -118,10 +126,42 @@ void BM_AffinityPropagation(benchmark::State& state) {
   state.counters["all_converged"] = last.all_converged ? 1 : 0;
 }
 BENCHMARK(BM_AffinityPropagation)
-    ->Arg(300)
-    ->Arg(1000)
-    ->Arg(3000)
+    ->Args({300, 0})
+    ->Args({1000, 0})
+    ->Args({3000, 0})
     ->Unit(benchmark::kMillisecond);
+
+// Vision-sized: 4000 elements per category (24000 in all), ψ = −distance
+// computed on demand as for vision parts. The n×n message matrices (128 MB
+// each) fit in no cache, as with a vision category of a dr-like fold.
+void BM_AffinityPropagationVisionSized(benchmark::State& state) {
+  const testing::PointSet p = Data(static_cast<int>(state.range(0)));
+  auto psi = testing::NegativeEuclidean(p);
+  const CategoryMembers elements = testing::Members(p);
+  const int threads = static_cast<int>(state.range(1));
+  std::unique_ptr<ThreadPool> pool;
+  if (threads > 0) pool = std::make_unique<ThreadPool>(ThreadPoolOptions{.num_threads = threads});
+  AffinityPropagationResult last;
+  for (auto _ : state) {
+    auto r = RunAffinityPropagation(*psi, elements, {}, pool.get());
+    if (!r.ok()) {
+      state.SkipWithError(r.status().ToString().c_str());
+      return;
+    }
+    last = std::move(*r);
+  }
+  int iterations = 0;
+  for (const auto& c : last.categories) iterations = std::max(iterations, c.iterations);
+  state.counters["exemplars"] = last.exemplars.total();
+  state.counters["all_converged"] = last.all_converged ? 1 : 0;
+  state.counters["max_iterations"] = iterations;
+}
+BENCHMARK(BM_AffinityPropagationVisionSized)
+    ->Args({24000, 0})
+    ->Args({24000, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace roomcat::learning

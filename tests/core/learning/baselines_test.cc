@@ -3,6 +3,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/common/thread_pool.h"
 #include "core/learning/affinity_propagation.h"
 #include "core/learning/greedy.h"
 #include "tests/core/learning/learning_test_data.h"
@@ -91,6 +92,24 @@ TEST(AffinityPropagationTest, HandlesOneElementAndIdenticalElements) {
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   EXPECT_GE(r->exemplars.members[0].size(), 1u);
   EXPECT_EQ(r->exemplars.members[1], std::vector<ElementId>{10});
+}
+
+TEST(AffinityPropagationTest, GivesTheSameExemplarsWithAndWithoutThreads) {
+  // 3 × 300 elements: several 64-row blocks per category, so the passes
+  // really are split between threads.
+  const PointSet p = MakePoints(testing::RingBlobs(3, 300, 2.0), 5);
+  auto psi = testing::NegativeEuclidean(p);
+  auto serial = RunAffinityPropagation(*psi, Members(p));
+  ASSERT_TRUE(serial.ok()) << serial.status().ToString();
+  ThreadPool pool({.num_threads = 3});
+  auto threaded = RunAffinityPropagation(*psi, Members(p), {}, &pool);
+  ASSERT_TRUE(threaded.ok()) << threaded.status().ToString();
+  EXPECT_EQ(threaded->exemplars.members, serial->exemplars.members);
+  for (size_t c = 0; c < serial->categories.size(); ++c) {
+    EXPECT_EQ(threaded->categories[c].iterations, serial->categories[c].iterations) << c;
+    EXPECT_GT(serial->categories[c].exemplars, 1) << c;
+    EXPECT_LT(serial->categories[c].exemplars, 300) << c;
+  }
 }
 
 TEST(AffinityPropagationTest, RejectsDampingOutsideItsRange) {
