@@ -591,6 +591,14 @@ int RunDictionary(const Args& args, const Rooms& rooms,
       }
       if (!run.ok()) return Fail(run.status());
       md << "### Vision, " << name << " (" << learned << ")\n\n";
+      if (!run->exemplars_per_category.empty()) {
+        md << "Exemplars per fold by category:";
+        for (int c = 0; c < categories.size(); ++c) {
+          md << (c ? ", " : " ") << categories.abbrev(c) << " "
+             << F2(static_cast<double>(run->exemplars_per_category[c]) / run->folds);
+        }
+        md << ".\n\n";
+      }
       auto ms = Report(run->rooms, rooms.labels, categories,
                        args.out / ("vision_" + name + ".svg"),
                        "Vision, " + name + " (" + extractor + ")", &md);

@@ -479,6 +479,7 @@ Result<CvRun> VisionDictionaryCrossValidate(
   run.folds = static_cast<int>(folds.size());
   run.rooms.assign(data.room_label.size(), Distribution::Unavailable(k));
   run.temperature.assign(folds.size(), 0.0);
+  run.exemplars_per_category.assign(static_cast<size_t>(k), 0);
   for (size_t f = 0; f < folds.size(); ++f) {
     const std::string where = "fold " + std::to_string(f);
     std::vector<char> in_train(data.room_label.size(), 0);
@@ -499,6 +500,7 @@ Result<CvRun> VisionDictionaryCrossValidate(
                                                   /*vision=*/true, pool);
     if (!exemplars.ok()) return exemplars.status().WithContext(where);
     run.exemplars_total += exemplars->total();
+    for (int c = 0; c < k; ++c) run.exemplars_per_category[c] += exemplars->members[c].size();
     const Eigen::MatrixXf best =
         BestOutsideOwnGroup(data, group_of_room, exemplars->members, pool);
     std::vector<int> rows;

@@ -142,6 +142,9 @@ struct CvRun {
   std::vector<Distribution> rooms;
   std::vector<double> temperature;  // vision: τ per fold
   int64_t exemplars_total = 0;      // laser: Σ over folds
+  // Learned vision dictionaries (VisionDictionaryCrossValidate): Σ over
+  // folds of each category's exemplars. Empty otherwise.
+  std::vector<int64_t> exemplars_per_category;
   int folds = 0;
 };
 

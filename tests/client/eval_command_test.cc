@@ -167,6 +167,7 @@ TEST(EvalCommandTest, KFoldsLearnTheVisionDictionariesOncePerFold) {
     EXPECT_TRUE(fs::exists(out / ("vision_" + std::string(m) + ".svg"))) << m;
   }
   EXPECT_NE(report.find("### Vision, mcabe ("), std::string::npos) << report;
+  EXPECT_NE(report.find("Exemplars per fold by category: LR "), std::string::npos) << report;
   EXPECT_NE(report.find(" exemplars per fold; "), std::string::npos);
   const std::string tsv = ReadAll(out / "predictions.tsv");
   EXPECT_NE(tsv.find("vision_ap"), std::string::npos) << tsv.substr(0, 400);

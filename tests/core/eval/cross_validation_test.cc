@@ -457,6 +457,13 @@ TEST(VisionCvTest, LearnedDictionariesPerFoldNeverSeeTheHeldOutFlat) {
     // fewer than all training parts.
     EXPECT_GE(run->exemplars_total, 3 * w.k);
     EXPECT_LT(run->exemplars_total, 2 * w.data.parts.rows());
+    ASSERT_EQ(run->exemplars_per_category.size(), static_cast<size_t>(w.k));
+    int64_t sum = 0;
+    for (int64_t e : run->exemplars_per_category) {
+      EXPECT_GE(e, 3);  // at least one per fold
+      sum += e;
+    }
+    EXPECT_EQ(sum, run->exemplars_total);
     for (double t : run->temperature) EXPECT_GT(t, 0);
     for (size_t r = 0; r < run->rooms.size(); ++r) {
       ASSERT_TRUE(run->rooms[r].available) << r;
