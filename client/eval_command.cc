@@ -197,8 +197,7 @@ Result<Rooms> LoadRooms(const Args& args, const CategorySet& categories) {
     r.labels.push_back(c);
     flats.push_back(e.flat_id());
   }
-  std::vector<int> labels(r.labels.begin(), r.labels.end());
-  RC_ASSIGN_OR_RETURN(r.groups, eval::GroupsOf(flats, labels, args.folds, args.seed));
+  RC_ASSIGN_OR_RETURN(r.groups, eval::GroupsOf(flats, r.labels, args.folds, args.seed));
   RC_ASSIGN_OR_RETURN(r.folds, eval::MakeFolds(r.groups));
   return r;
 }
@@ -584,10 +583,11 @@ int RunDictionary(const Args& args, const Rooms& rooms,
               bar.Update(static_cast<double>(d) / n,
                          std::to_string(d) + "/" + std::to_string(n));
             });
-        if (run.ok()) bar.Done();
-        if (run.ok())
+        if (run.ok()) {
+          bar.Done();
           learned = F2(static_cast<double>(run->exemplars_total) / run->folds) +
                     " exemplars per fold";
+        }
       }
       if (!run.ok()) return Fail(run.status());
       md << "### Vision, " << name << " (" << learned << ")\n\n";

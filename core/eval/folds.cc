@@ -105,8 +105,8 @@ Result<std::vector<int>> GroupsOf(const std::vector<std::string>& flat_ids,
   std::vector<std::pair<int, int>> key(static_cast<size_t>(units),
                                        {std::numeric_limits<int>::max(), 0});
   for (size_t r = 0; r < unit.size(); ++r) {
-    const std::pair<int, int> k{rooms_of_category[labels[r]], labels[r]};
-    key[static_cast<size_t>(unit[r])] = std::min(key[static_cast<size_t>(unit[r])], k);
+    const std::pair<int, int> rarity{rooms_of_category[labels[r]], labels[r]};
+    key[static_cast<size_t>(unit[r])] = std::min(key[static_cast<size_t>(unit[r])], rarity);
   }
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
     return key[static_cast<size_t>(a)] < key[static_cast<size_t>(b)];

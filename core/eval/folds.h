@@ -32,9 +32,10 @@ std::vector<int> GroupsOf(const std::vector<std::string>& flat_ids,
 // are shuffled with a seed, ordered (stably) by the rarest category among
 // their rooms, and dealt round-robin, so every fold gets ⌊units/K⌋ or
 // ⌈units/K⌉ of them and a category's rooms spread over the folds (exactly
-// stratified for rooms; as far as whole flats allow for flats). K-fold makes per-fold learning that is too
-// slow for one fold per room (vision AP / MCABE, the baselines on `large`)
-// affordable, at the price of training on (K−1)/K of the data.
+// stratified for rooms; as far as whole flats allow for flats). K folds make
+// per-fold learning that is too slow for one fold per room (vision AP /
+// MCABE, the baselines on `large`) affordable, at the price of training on
+// (K−1)/K of the data.
 struct FoldPlan {
   FoldScheme scheme = FoldScheme::kLeaveOneRoomOut;
   int k = 0;  // 0: one fold per unit; else ≥ 2

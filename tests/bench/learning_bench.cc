@@ -105,25 +105,34 @@ BENCHMARK(BM_MiniBatchPeakMemory)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
-// range(1): threads (0 = no pool, the calling thread alone).
-void BM_AffinityPropagation(benchmark::State& state) {
-  const testing::PointSet p = Data(static_cast<int>(state.range(0)));
-  auto psi = testing::DenseRbf(p, kSigma);
-  const CategoryMembers elements = testing::Members(p);
+// Runs Affinity Propagation on `elements` of `psi` with range(1) threads (0 =
+// no pool, the calling thread alone) and reports its exemplars, whether
+// every category converged, and the most iterations a category took.
+void RunAffinityPropagationBenchmark(benchmark::State& state, AffinityProvider& psi,
+                                     const CategoryMembers& elements) {
   const int threads = static_cast<int>(state.range(1));
   std::unique_ptr<ThreadPool> pool;
   if (threads > 0) pool = std::make_unique<ThreadPool>(ThreadPoolOptions{.num_threads = threads});
   AffinityPropagationResult last;
   for (auto _ : state) {
-    auto r = RunAffinityPropagation(*psi, elements, {}, pool.get());
+    auto r = RunAffinityPropagation(psi, elements, {}, pool.get());
     if (!r.ok()) {
       state.SkipWithError(r.status().ToString().c_str());
       return;
     }
     last = std::move(*r);
   }
+  int iterations = 0;
+  for (const auto& c : last.categories) iterations = std::max(iterations, c.iterations);
   state.counters["exemplars"] = last.exemplars.total();
   state.counters["all_converged"] = last.all_converged ? 1 : 0;
+  state.counters["max_iterations"] = iterations;
+}
+
+void BM_AffinityPropagation(benchmark::State& state) {
+  const testing::PointSet p = Data(static_cast<int>(state.range(0)));
+  auto psi = testing::DenseRbf(p, kSigma);
+  RunAffinityPropagationBenchmark(state, *psi, testing::Members(p));
 }
 BENCHMARK(BM_AffinityPropagation)
     ->Args({300, 0})
@@ -137,24 +146,7 @@ BENCHMARK(BM_AffinityPropagation)
 void BM_AffinityPropagationVisionSized(benchmark::State& state) {
   const testing::PointSet p = Data(static_cast<int>(state.range(0)));
   auto psi = testing::NegativeEuclidean(p);
-  const CategoryMembers elements = testing::Members(p);
-  const int threads = static_cast<int>(state.range(1));
-  std::unique_ptr<ThreadPool> pool;
-  if (threads > 0) pool = std::make_unique<ThreadPool>(ThreadPoolOptions{.num_threads = threads});
-  AffinityPropagationResult last;
-  for (auto _ : state) {
-    auto r = RunAffinityPropagation(*psi, elements, {}, pool.get());
-    if (!r.ok()) {
-      state.SkipWithError(r.status().ToString().c_str());
-      return;
-    }
-    last = std::move(*r);
-  }
-  int iterations = 0;
-  for (const auto& c : last.categories) iterations = std::max(iterations, c.iterations);
-  state.counters["exemplars"] = last.exemplars.total();
-  state.counters["all_converged"] = last.all_converged ? 1 : 0;
-  state.counters["max_iterations"] = iterations;
+  RunAffinityPropagationBenchmark(state, *psi, testing::Members(p));
 }
 BENCHMARK(BM_AffinityPropagationVisionSized)
     ->Args({24000, 0})

@@ -433,8 +433,7 @@ struct ClusteredVision {
 
 TEST(VisionCvTest, LearnedDictionariesPerFoldNeverSeeTheHeldOutFlat) {
   const ClusteredVision w;
-  std::vector<int> labels(w.data.room_label.begin(), w.data.room_label.end());
-  auto groups = GroupsOf(w.flats, labels, *ParseFoldPlan("flat:3"), 5);
+  auto groups = GroupsOf(w.flats, w.data.room_label, *ParseFoldPlan("flat:3"), 5);
   ASSERT_TRUE(groups.ok()) << groups.status().ToString();
   auto folds = MakeFolds(*groups);
   ASSERT_TRUE(folds.ok());
