@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "client/eval_summary_command.h"
@@ -42,8 +43,8 @@ using Clock = std::chrono::steady_clock;
 
 constexpr char kUsage[] =
     "usage: roomcat eval --dataset DIR --experiment NAME --out REPORT_DIR\n"
-    "                    [--folds room|flat[:K]] [--seed S] [--threads N] "
-    "[--cache-dir DIR]\n"
+    "                    [--folds room|flat[:K]] [--fold-seed S] [--seed S]\n"
+    "                    [--threads N] [--cache-dir DIR]\n"
     "                    [--tour-lengths 100,150,...] [--methods "
     "greedy,ap,mcabe]\n"
     "                    [--vision-methods greedy,ap,mcabe]\n"
@@ -60,7 +61,7 @@ constexpr char kUsage[] =
     "    tour-length  laser MCABE for each short-tour length (Table 2)\n"
     "    dictionary   greedy / AP / MCABE laser dictionaries (Table 3) and "
     "the\n"
-    "                 the vision dictionaries of --vision-methods (Table 5;\n"
+    "                 vision dictionaries of --vision-methods (Table 5;\n"
     "                 default greedy: AP and MCABE are learned once per fold,\n"
     "                 so pair them with few folds, e.g. --folds flat:10)\n"
     "    fusion       laser, vision, fused (Tables 6, 7), the w sweep (Fig. "
@@ -99,8 +100,10 @@ constexpr char kUsage[] =
     "  training rooms' Msr - L * Std (both in %) instead of their Msr (default\n"
     "  0).\n"
     "  --folds room|flat: one fold per room (the paper) or per flat;\n"
-    "  room:K|flat:K: K folds of whole rooms / flats, shuffled with --seed\n"
-    "  and dealt round-robin.\n"
+    "  room:K|flat:K: K folds of whole rooms / flats, shuffled with\n"
+    "  --fold-seed and dealt round-robin.\n"
+    "  --fold-seed S: the shuffle of K folds (default: --seed, which also\n"
+    "  seeds MCABE, AP and the inner folds).\n"
     "  --inner-folds N: inner folds per outer fold for the honest w and the\n"
     "  normalization choice (0 = all).\n";
 
@@ -109,6 +112,10 @@ struct Args {
   std::string experiment;
   eval::FoldPlan folds;  // leave-one-room-out unless --folds
   uint64_t seed = 1;
+  // The deal of K folds; --seed unless --fold-seed, so that a figure run
+  // before --fold-seed existed keeps its folds.
+  std::optional<uint64_t> fold_seed;
+  uint64_t FoldSeed() const { return fold_seed.value_or(seed); }
   int threads = 2;
   std::vector<int> tour_lengths = {100, 150, 200, 225, 250};
   bool tour_lengths_given = false;  // normalization: the first one, else 225
@@ -197,7 +204,7 @@ Result<Rooms> LoadRooms(const Args& args, const CategorySet& categories) {
     r.labels.push_back(c);
     flats.push_back(e.flat_id());
   }
-  RC_ASSIGN_OR_RETURN(r.groups, eval::GroupsOf(flats, r.labels, args.folds, args.seed));
+  RC_ASSIGN_OR_RETURN(r.groups, eval::GroupsOf(flats, r.labels, args.folds, args.FoldSeed()));
   RC_ASSIGN_OR_RETURN(r.folds, eval::MakeFolds(r.groups));
   return r;
 }
@@ -466,6 +473,18 @@ Status WritePredictions(
   return eval::WriteTextFile(path, s.str());
 }
 
+// The greedy vision dictionary's one pass over all part pairs (half a
+// minute for 27 000 parts), behind a progress bar.
+Result<eval::VisionNeighbours> VisionNeighboursWithProgress(
+    const eval::VisionData& data, const Rooms& rooms, ThreadPool* pool) {
+  ProgressBar bar("vision nearest parts");
+  auto nn = eval::VisionNeighbours::Compute(
+      data, rooms.groups, pool,
+      [&](int d, int n) { bar.Update(static_cast<double>(d) / n); });
+  if (nn.ok()) bar.Done();
+  return nn;
+}
+
 std::string Header(const Args& args, const Rooms& rooms,
                    const std::string& title) {
   std::ostringstream s;
@@ -473,8 +492,10 @@ std::string Header(const Args& args, const Rooms& rooms,
     << "Dataset `" << args.dataset.string() << "` (preset "
     << rooms.dataset.manifest.preset() << ", seed "
     << rooms.dataset.manifest.seed() << ", " << rooms.ids.size() << " rooms); "
-    << args.folds.Describe(args.seed) << ", "
-    << rooms.folds.size() << " folds; seed " << args.seed << "; "
+    << args.folds.Describe(args.FoldSeed())
+    // K folds name their count already; one fold per unit does not.
+    << (args.folds.k == 0 ? ", " + std::to_string(rooms.folds.size()) + " folds" : "")
+    << "; seed " << args.seed << "; "
     << args.threads << " threads.\n\n"
     << "The laser part vocabulary is learned once from every room's scans "
        "(label-free, "
@@ -570,7 +591,7 @@ int RunDictionary(const Args& args, const Rooms& rooms,
       Result<eval::CvRun> run = InternalError("not run");
       std::string learned;
       if (method == DictionaryMethod::kGreedy) {
-        auto nn = eval::VisionNeighbours::Compute(*vdata, rooms.groups, pool);
+        auto nn = VisionNeighboursWithProgress(*vdata, rooms, pool);
         if (!nn.ok()) return Fail(nn.status());
         run = eval::VisionCrossValidate(*vdata, *nn, rooms.groups, rooms.folds,
                                         pool);
@@ -685,7 +706,7 @@ int RunFusion(const Args& args, const Rooms& rooms,
       [&](int d, int n) { lbar.Update(static_cast<double>(d) / n); });
   if (!laser.ok()) return Fail(laser.status());
   lbar.Done();
-  auto nn = eval::VisionNeighbours::Compute(*vdata, rooms.groups, pool);
+  auto nn = VisionNeighboursWithProgress(*vdata, rooms, pool);
   if (!nn.ok()) return Fail(nn.status());
   auto vision =
       eval::VisionCrossValidate(*vdata, *nn, rooms.groups, rooms.folds, pool);
@@ -1328,6 +1349,8 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
       args.folds = *s;
     } else if (a == "--seed" && ParseNumber(v, &n) && n >= 0) {
       args.seed = static_cast<uint64_t>(n);
+    } else if (a == "--fold-seed" && ParseNumber(v, &n) && n >= 0) {
+      args.fold_seed = static_cast<uint64_t>(n);
     } else if (a == "--threads" && ParseNumber(v, &n) && n >= 1) {
       args.threads = static_cast<int>(n);
     } else if (a == "--max-images-per-room" && ParseNumber(v, &n) && n >= 1) {
@@ -1405,6 +1428,11 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
     return 2;
   };
   const std::string& x = args.experiment;
+  if (args.fold_seed && args.folds.k == 0) {
+    std::cerr << "roomcat eval: --fold-seed needs K folds (--folds room:K or flat:K); "
+                 "one fold per room or flat has nothing to shuffle\n";
+    return 2;
+  }
   if (x == "baselines" && (laser_vote_given || args.laser_temperature || args.laser_shape)) {
     return refuse(laser_vote_given ? "--laser-vote"
                   : args.laser_temperature ? "--laser-temperature"

@@ -215,7 +215,7 @@ Result<std::vector<Distribution>> LaserTrainPredict(
 
 Result<VisionNeighbours> VisionNeighbours::Compute(
     const VisionData& data, const std::vector<int>& group_of_room,
-    ThreadPool* pool) {
+    ThreadPool* pool, const std::function<void(int, int)>& progress) {
   const int n = static_cast<int>(data.parts.rows());
   const int k = data.num_categories;
   if (static_cast<int>(data.part_room.size()) != n) {
@@ -235,6 +235,8 @@ Result<VisionNeighbours> VisionNeighbours::Compute(
   const Eigen::VectorXf sq = data.parts.rowwise().squaredNorm();
   constexpr int kBlock = 256;
   const int blocks = (n + kBlock - 1) / kBlock;
+  std::mutex progress_mu;
+  int blocks_done = 0;
   ParallelFor(pool, static_cast<size_t>(blocks), [&](size_t b) {
     const int begin = static_cast<int>(b) * kBlock;
     const int rows = std::min(kBlock, n - begin);
@@ -264,6 +266,10 @@ Result<VisionNeighbours> VisionNeighbours::Compute(
           cg[1] = gj;
         }
       }
+    }
+    if (progress) {
+      std::lock_guard<std::mutex> lock(progress_mu);
+      progress(++blocks_done, blocks);
     }
   });
   return nn;

@@ -106,9 +106,11 @@ struct VisionData {
 // pass over all pairs instead of one per fold.
 class VisionNeighbours {
  public:
-  static Result<VisionNeighbours> Compute(const VisionData& data,
-                                          const std::vector<int>& group_of_room,
-                                          ThreadPool* pool);
+  // `progress(done, total)` is called (serialised) after each block of
+  // parts, `total` blocks in all.
+  static Result<VisionNeighbours> Compute(
+      const VisionData& data, const std::vector<int>& group_of_room,
+      ThreadPool* pool, const std::function<void(int, int)>& progress = nullptr);
 
   // Best affinity of part i to category c among parts whose group is
   // neither i's own nor `excluded_group` (-1: none); -inf when there is none.

@@ -44,7 +44,7 @@ std::vector<int> GroupsOf(const std::vector<std::string>& flat_ids,
 
 std::string FoldPlan::Describe(uint64_t seed) const {
   if (k == 0) return std::string("leave-one-") + FoldSchemeName(scheme) + "-out";
-  return std::to_string(k) + " folds by " + FoldSchemeName(scheme) + " (seed " +
+  return std::to_string(k) + " folds by " + FoldSchemeName(scheme) + " (fold seed " +
          std::to_string(seed) + ")";
 }
 

@@ -39,7 +39,7 @@ std::vector<int> GroupsOf(const std::vector<std::string>& flat_ids,
 struct FoldPlan {
   FoldScheme scheme = FoldScheme::kLeaveOneRoomOut;
   int k = 0;  // 0: one fold per unit; else ≥ 2
-  // "leave-one-room-out", "10 folds by flat (seed 3)".
+  // "leave-one-room-out", "10 folds by flat (fold seed 3)".
   std::string Describe(uint64_t seed) const;
 };
 Result<FoldPlan> ParseFoldPlan(std::string_view text);

@@ -158,10 +158,11 @@ TEST(EvalCommandTest, KFoldsLearnTheVisionDictionariesOncePerFold) {
   ASSERT_EQ(RunEvalCommand({"--dataset", o.out.string(), "--experiment", "dictionary",
                             "--methods", "mcabe", "--vision-methods", "greedy,ap,mcabe",
                             "--vision-model", "builtin", "--folds", "room:3", "--seed", "2",
+                            "--fold-seed", "5",
                             "--out", out.string(), "--tour-lengths", "40", "--threads", "2"}),
             0);
   const std::string report = ReadAll(out / "report.md");
-  EXPECT_NE(report.find("3 folds by room (seed 2), 3 folds"), std::string::npos) << report;
+  EXPECT_NE(report.find("3 folds by room (fold seed 5); seed 2;"), std::string::npos) << report;
   for (const char* m : {"greedy", "ap", "mcabe"}) {
     EXPECT_NE(report.find("| vision " + std::string(m) + " |"), std::string::npos) << m;
     EXPECT_TRUE(fs::exists(out / ("vision_" + std::string(m) + ".svg"))) << m;
@@ -202,6 +203,11 @@ TEST(EvalCommandTest, OptionsAnExperimentWouldIgnoreAreRefusedByName) {
       {{"--experiment", "dictionary", "--vision-methods", ","}, "at least one of greedy"},
       {{"--experiment", "dictionary", "--folds", "flat:1"}, "'flat:1' must be an integer ≥ 2"},
       {{"--experiment", "dictionary", "--folds", "flats"}, "unknown fold scheme 'flats'"},
+      {{"--experiment", "dictionary", "--fold-seed", "3"}, "--fold-seed needs K folds"},
+      {{"--experiment", "dictionary", "--folds", "flat", "--fold-seed", "3"},
+       "--fold-seed needs K folds"},
+      {{"--experiment", "dictionary", "--folds", "flat:3", "--fold-seed", "-1"},
+       "bad argument '--fold-seed -1'"},
   };
   for (const auto& [extra, expected] : cases) {
     std::vector<std::string> args = base;

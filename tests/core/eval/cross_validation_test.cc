@@ -375,6 +375,27 @@ TEST(VisionCvTest, NeighboursMatchBruteForceAndExcludeOwnAndHeldOutGroups) {
   }
 }
 
+// 30 rooms × 3 images × 4 parts = 360 parts: two blocks of the pass.
+TEST(VisionCvTest, NeighboursReportEachBlockOnceAndProgressChangesNothing) {
+  const VisionData d = RandomVision(30, 3, 4, 3, 7);
+  std::vector<std::string> flats;
+  for (int r = 0; r < 30; ++r) flats.push_back(std::to_string(r));
+  const std::vector<int> groups = GroupsOf(flats, FoldScheme::kLeaveOneRoomOut);
+  ThreadPool pool({.num_threads = 2});
+  std::vector<std::pair<int, int>> calls;
+  auto with = VisionNeighbours::Compute(d, groups, &pool, [&](int done, int total) {
+    calls.emplace_back(done, total);
+  });
+  auto without = VisionNeighbours::Compute(d, groups, nullptr);
+  ASSERT_TRUE(with.ok() && without.ok());
+  ASSERT_EQ(calls.size(), 2u);
+  EXPECT_EQ(calls[0], std::make_pair(1, 2));
+  EXPECT_EQ(calls[1], std::make_pair(2, 2));
+  for (int i = 0; i < with->num_parts(); ++i)
+    for (int c = 0; c < 3; ++c)
+      EXPECT_EQ(with->Best(i, c, -1), without->Best(i, c, -1)) << i << " " << c;
+}
+
 TEST(VisionCvTest, RoomDistributionsSumToOne) {
   const VisionData d = RandomVision(8, 3, 3, 4, 5);
   std::vector<std::string> flats;

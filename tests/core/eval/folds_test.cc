@@ -63,7 +63,7 @@ TEST(FoldsTest, ParsesKFoldPlansAndRefusesBadCountsByName) {
   ASSERT_TRUE(plan.ok()) << plan.status().ToString();
   EXPECT_EQ(plan->scheme, FoldScheme::kLeaveOneFlatOut);
   EXPECT_EQ(plan->k, 10);
-  EXPECT_EQ(plan->Describe(3), "10 folds by flat (seed 3)");
+  EXPECT_EQ(plan->Describe(3), "10 folds by flat (fold seed 3)");
   EXPECT_EQ(ParseFoldPlan("room")->k, 0);
   EXPECT_EQ(ParseFoldPlan("room")->Describe(1), "leave-one-room-out");
   for (const char* bad : {"flat:1", "flat:0", "flat:-2", "flat:", "flat:x", "flat:3x", "flats:3"}) {
