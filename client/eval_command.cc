@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -25,6 +26,7 @@
 #include "core/eval/psi_cache.h"
 #include "core/eval/report.h"
 #include "core/eval/separability.h"
+#include "core/learning/minibatch.h"
 #include "core/lmvg/lmvg_hash.h"
 #include "core/lmvg/shape.h"
 #include "core/matching/graph_matcher.h"
@@ -47,7 +49,7 @@ constexpr char kUsage[] =
     "                    [--threads N] [--cache-dir DIR]\n"
     "                    [--tour-lengths 100,150,...] [--methods "
     "greedy,ap,mcabe]\n"
-    "                    [--vision-methods greedy,ap,mcabe]\n"
+    "                    [--vision-methods greedy,ap,mcabe] [--vision-batch-size N]\n"
     "                    [--vision-model builtin|yolo] [--max-images-per-room "
     "N]\n"
     "                    [--inner-folds N] [--no-vision] [--a-priori-variant "
@@ -104,6 +106,9 @@ constexpr char kUsage[] =
     "  --fold-seed and dealt round-robin.\n"
     "  --fold-seed S: the shuffle of K folds (default: --seed, which also\n"
     "  seeds MCABE, AP and the inner folds).\n"
+    "  --vision-batch-size N: most parts in one batch of vision MCABE's\n"
+    "  sequential mini-batch wrapper (default 2000, the service's; memory and\n"
+    "  time grow with it).\n"
     "  --inner-folds N: inner folds per outer fold for the honest w and the\n"
     "  normalization choice (0 = all).\n";
 
@@ -125,6 +130,7 @@ struct Args {
   // Vision dictionaries of the dictionary experiment: AP and MCABE are
   // learned once per fold (greedy needs no learning), so they are opt-in.
   std::vector<DictionaryMethod> vision_methods = {DictionaryMethod::kGreedy};
+  std::optional<int> vision_batch_size;  // else TrainerOptions' default
   std::string vision_model = "yolo";
   int max_images = 5;
   int inner_folds = 20;
@@ -608,6 +614,8 @@ int RunDictionary(const Args& args, const Rooms& rooms,
           bar.Done();
           learned = F2(static_cast<double>(run->exemplars_total) / run->folds) +
                     " exemplars per fold";
+          if (method == DictionaryMethod::kMcabe)
+            learned += ", batches of " + std::to_string(trainer.vision_batching.batch_size);
         }
       }
       if (!run.ok()) return Fail(run.status());
@@ -1349,6 +1357,9 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
       args.folds = *s;
     } else if (a == "--seed" && ParseNumber(v, &n) && n >= 0) {
       args.seed = static_cast<uint64_t>(n);
+    } else if (a == "--vision-batch-size" && ParseNumber(v, &n) && n >= 1 &&
+               n <= std::numeric_limits<int>::max()) {
+      args.vision_batch_size = static_cast<int>(n);
     } else if (a == "--fold-seed" && ParseNumber(v, &n) && n >= 0) {
       args.fold_seed = static_cast<uint64_t>(n);
     } else if (a == "--threads" && ParseNumber(v, &n) && n >= 1) {
@@ -1455,6 +1466,29 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
     return refuse("--variants", "only the normalization experiment compares variants");
   if (vision_methods_given && x != "dictionary")
     return refuse("--vision-methods", "only the dictionary experiment compares vision dictionaries");
+  const bool vision_mcabe =
+      std::find(args.vision_methods.begin(), args.vision_methods.end(),
+                DictionaryMethod::kMcabe) != args.vision_methods.end();
+  if (args.vision_batch_size && !(x == "dictionary" && vision_mcabe)) {
+    std::cerr << "roomcat eval: --vision-batch-size needs --experiment dictionary with "
+                 "--vision-methods including mcabe (only vision MCABE is batched)\n";
+    return 2;
+  }
+  if (args.vision_batch_size) {
+    learning::MiniBatchOptions batching;
+    batching.batch_size = *args.vision_batch_size;
+    Status v = batching.Validate();
+    const int k = CategorySet::Default().size();
+    if (v.ok() && batching.batch_size < k) {
+      v = InvalidArgumentError("a batch must hold a part of each of the " + std::to_string(k) +
+                               " categories");
+    }
+    if (!v.ok()) {
+      std::cerr << "roomcat eval: --vision-batch-size " << batching.batch_size << ": "
+                << v.message() << "\n";
+      return 2;
+    }
+  }
   if (vision_methods_given && !args.vision) {
     std::cerr << "roomcat eval: --vision-methods and --no-vision contradict each other\n";
     return 2;
@@ -1474,6 +1508,7 @@ int RunEvalCommand(const std::vector<std::string>& argv) {
   trainer.ap.seed = args.seed;
   trainer.vision_batching.seed = args.seed;
   trainer.vision_batching.mcabe.seed = args.seed;
+  if (args.vision_batch_size) trainer.vision_batching.batch_size = *args.vision_batch_size;
   if (args.experiment == "dictionary")
     return RunDictionary(args, *rooms, categories, trainer, &pool);
   if (args.experiment == "tour-length")

@@ -158,7 +158,7 @@ TEST(EvalCommandTest, KFoldsLearnTheVisionDictionariesOncePerFold) {
   ASSERT_EQ(RunEvalCommand({"--dataset", o.out.string(), "--experiment", "dictionary",
                             "--methods", "mcabe", "--vision-methods", "greedy,ap,mcabe",
                             "--vision-model", "builtin", "--folds", "room:3", "--seed", "2",
-                            "--fold-seed", "5",
+                            "--fold-seed", "5", "--vision-batch-size", "60",
                             "--out", out.string(), "--tour-lengths", "40", "--threads", "2"}),
             0);
   const std::string report = ReadAll(out / "report.md");
@@ -168,6 +168,7 @@ TEST(EvalCommandTest, KFoldsLearnTheVisionDictionariesOncePerFold) {
     EXPECT_TRUE(fs::exists(out / ("vision_" + std::string(m) + ".svg"))) << m;
   }
   EXPECT_NE(report.find("### Vision, mcabe ("), std::string::npos) << report;
+  EXPECT_NE(report.find(" exemplars per fold, batches of 60)"), std::string::npos) << report;
   EXPECT_NE(report.find("Exemplars per fold by category: LR "), std::string::npos) << report;
   EXPECT_NE(report.find(" exemplars per fold; "), std::string::npos);
   const std::string tsv = ReadAll(out / "predictions.tsv");
@@ -204,6 +205,13 @@ TEST(EvalCommandTest, OptionsAnExperimentWouldIgnoreAreRefusedByName) {
       {{"--experiment", "dictionary", "--folds", "flat:1"}, "'flat:1' must be an integer ≥ 2"},
       {{"--experiment", "dictionary", "--folds", "flats"}, "unknown fold scheme 'flats'"},
       {{"--experiment", "dictionary", "--fold-seed", "3"}, "--fold-seed needs K folds"},
+      {{"--experiment", "dictionary", "--vision-batch-size", "4000"},
+       "--vision-batch-size needs --experiment dictionary with --vision-methods including mcabe"},
+      {{"--experiment", "fusion", "--vision-batch-size", "4000"}, "only vision MCABE is batched"},
+      {{"--experiment", "dictionary", "--vision-methods", "mcabe", "--vision-batch-size", "4"},
+       "--vision-batch-size 4: a batch must hold a part of each of the 6 categories"},
+      {{"--experiment", "dictionary", "--vision-methods", "mcabe", "--vision-batch-size", "0"},
+       "bad argument '--vision-batch-size 0'"},
       {{"--experiment", "dictionary", "--folds", "flat", "--fold-seed", "3"},
        "--fold-seed needs K folds"},
       {{"--experiment", "dictionary", "--folds", "flat:3", "--fold-seed", "-1"},
