@@ -479,6 +479,11 @@ Status WritePredictions(
   return eval::WriteTextFile(path, s.str());
 }
 
+// "first 5 images per room", "first image per room".
+std::string FirstImages(int n) {
+  return n == 1 ? "first image per room" : "first " + std::to_string(n) + " images per room";
+}
+
 // The greedy vision dictionary's one pass over all part pairs (half a
 // minute for 27 000 parts), behind a progress bar.
 Result<eval::VisionNeighbours> VisionNeighboursWithProgress(
@@ -589,8 +594,8 @@ int RunDictionary(const Args& args, const Rooms& rooms,
     auto vdata =
         BuildVisionData(args, rooms, categories.size(), &extractor, pool);
     if (!vdata.ok()) return Fail(vdata.status());
-    md << "## Vision (" << extractor << ", first " << args.max_images
-       << " images per room, " << vdata->parts.rows() << " parts)\n\n";
+    md << "## Vision (" << extractor << ", " << FirstImages(args.max_images) << ", "
+       << vdata->parts.rows() << " parts)\n\n";
     for (DictionaryMethod method : args.vision_methods) {
       const std::string name = categorize::DictionaryMethodName(method);
       const auto t = Clock::now();
@@ -777,8 +782,8 @@ int RunFusion(const Args& args, const Rooms& rooms,
   std::ostringstream md;
   md << Header(args, rooms,
                "Laser, vision and fusion (paper Tables 5-7, Figs. 14, 15)")
-     << set->graphs.size() << " LMVGs; vision " << extractor << ", first "
-     << args.max_images << " images per room, " << vdata->parts.rows()
+     << set->graphs.size() << " LMVGs; vision " << extractor << ", "
+     << FirstImages(args.max_images) << ", " << vdata->parts.rows()
      << " parts, greedy vision dictionary (all training parts), τ calibrated "
         "per fold on the "
         "training parts (each without its own room).\n\n";
