@@ -107,8 +107,8 @@ constexpr char kUsage[] =
     "  --fold-seed S: the shuffle of K folds (default: --seed, which also\n"
     "  seeds MCABE, AP and the inner folds).\n"
     "  --vision-batch-size N: most parts in one batch of vision MCABE's\n"
-    "  sequential mini-batch wrapper (default 2000, the service's; memory and\n"
-    "  time grow with it).\n"
+    "  sequential mini-batch wrapper (default 2000, the service's\n"
+    "  learning.batch_size; a batch's affinity cache grows with its square).\n"
     "  --inner-folds N: inner folds per outer fold for the honest w and the\n"
     "  normalization choice (0 = all).\n";
 
