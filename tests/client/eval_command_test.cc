@@ -175,6 +175,48 @@ TEST(EvalCommandTest, KFoldsLearnTheVisionDictionariesOncePerFold) {
   EXPECT_NE(tsv.find("vision_ap"), std::string::npos) << tsv.substr(0, 400);
 }
 
+// The fold of each room (predictions.tsv's flat_group column) under K folds.
+std::vector<std::string> FoldColumn(const fs::path& tsv) {
+  std::istringstream in(ReadAll(tsv));
+  std::vector<std::string> folds;
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::istringstream cells(line);
+    std::string room, fold;
+    std::getline(cells, room, '\t');
+    std::getline(cells, fold, '\t');
+    folds.push_back(room + "@" + fold);
+  }
+  return folds;
+}
+
+// --fold-seed must reach the deal, not only the report's header: the folds
+// follow --fold-seed and ignore --seed, and without it they follow --seed.
+TEST(EvalCommandTest, FoldSeedDealsTheFoldsAndSeedAloneDoesNot) {
+  testing::TempDir dir;
+  const fs::path data = TinyDataset(dir.path());
+  const fs::path cache = dir.path() / "cache";
+  auto folds_of = [&](const std::string& name, std::vector<std::string> seeds) {
+    const fs::path out = dir.path() / name;
+    std::vector<std::string> args = {"--dataset", data.string(), "--experiment", "tour-length",
+                                     "--tour-lengths", "40", "--no-vision", "--folds", "room:3",
+                                     "--cache-dir", cache.string(), "--threads", "1",
+                                     "--out", out.string()};
+    args.insert(args.end(), seeds.begin(), seeds.end());
+    EXPECT_EQ(RunEvalCommand(args), 0) << name;
+    return FoldColumn(out / "predictions.tsv");
+  };
+  const auto a = folds_of("a", {"--seed", "2", "--fold-seed", "5"});
+  const auto b = folds_of("b", {"--seed", "3", "--fold-seed", "5"});
+  const auto c = folds_of("c", {"--seed", "2", "--fold-seed", "6"});
+  const auto d = folds_of("d", {"--seed", "5"});
+  ASSERT_EQ(a.size(), 12u);
+  EXPECT_EQ(a, b) << "--seed moved the folds although --fold-seed was given";
+  EXPECT_NE(a, c) << "--fold-seed 5 and 6 dealt the same folds";
+  EXPECT_EQ(a, d) << "without --fold-seed the folds must follow --seed";
+}
+
 TEST(EvalCommandTest, OptionsAnExperimentWouldIgnoreAreRefusedByName) {
   const std::vector<std::string> base = {"--dataset", "x", "--out", "y"};
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
