@@ -6,7 +6,13 @@ roomcat_target_defaults(roomcat_client)
 target_link_libraries(roomcat_client PUBLIC roomcat_proto roomcat_core_common gRPC::grpc++
                       PRIVATE roomcat_sha256)
 
-add_executable(roomcat main.cc cli_commands.cc server_commands.cc)
+add_executable(roomcat main.cc cli_commands.cc)
+# The commands that talk to roomcatd, and the exit code of a failed call,
+# which the offline command groups share.
+add_library(roomcat_cli_server server_commands.cc)
+roomcat_target_defaults(roomcat_cli_server)
+target_link_libraries(roomcat_cli_server PUBLIC roomcat_client)
+target_link_libraries(roomcat PRIVATE roomcat_cli_server)
 # The progress bar lives in a tiny library every command group shares.
 add_library(roomcat_cli_progress progress.cc)
 roomcat_target_defaults(roomcat_cli_progress)
@@ -27,8 +33,8 @@ endif()
 if(TARGET roomcat_core_categorize AND TARGET roomcat_core_sim)
   add_library(roomcat_cli_model model_commands.cc)
   roomcat_target_defaults(roomcat_cli_model)
-  target_link_libraries(roomcat_cli_model PUBLIC roomcat_client roomcat_cli_progress roomcat_core_categorize
-                        roomcat_core_sim roomcat_core_sensor)
+  target_link_libraries(roomcat_cli_model PUBLIC roomcat_client roomcat_cli_server roomcat_cli_progress
+                        roomcat_core_categorize roomcat_core_sim roomcat_core_sensor)
   target_link_libraries(roomcat PRIVATE roomcat_cli_model)
   target_compile_definitions(roomcat PRIVATE ROOMCAT_CLI_MODEL=1)
 endif()

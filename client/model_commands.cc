@@ -5,6 +5,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -22,7 +23,7 @@ namespace {
 constexpr char kTrainUsage[] =
     "usage: roomcat train --dataset DIR --out FILE [--method mcabe|greedy|ap]\n"
     "                     [--test-every K] [--max-images-per-room N] [--threads T]\n"
-    "                     [--laser-balance-std-penalty L]\n"
+    "                     [--laser-balance-std-penalty L] [--laser-weight W]\n"
     "  Learns a dictionary (laser vocabulary, LMVG and vision exemplars) from the\n"
     "  dataset's rooms and writes it (roomcat.v1.Dictionary) to FILE, ready for\n"
     "  `roomcat dict import`. --test-every K holds out every K-th flat (default 0:\n"
@@ -30,7 +31,10 @@ constexpr char kTrainUsage[] =
     "  categorizes exactly the held-out rooms. --laser-balance-std-penalty L:\n"
     "  the laser recall balance maximizes the training rooms' Msr - L * Std\n"
     "  instead of their Msr (default 0; the server's learning\n"
-    "  { laser_balance_std_penalty } for its retrains).\n";
+    "  { laser_balance_std_penalty } for its retrains). --laser-weight W: the\n"
+    "  fusion weight w of eq. (9) stored in the dictionary, in [0, 1] (default\n"
+    "  0.88, the paper's); every answer of the server fuses with the active\n"
+    "  dictionary's w. `roomcat eval --experiment fusion` measures it by inner CV.\n";
 
 constexpr char kCategorizeUsage[] =
     "usage: roomcat categorize [--oneshot] [--max-images N] ROOM_DIR...\n"
@@ -78,6 +82,7 @@ int RunTrain(const std::vector<std::string>& args) {
   std::string dataset_dir, out_path, method = "mcabe";
   long test_every = 0, max_images = -1, threads = 0;
   double std_penalty = 0;
+  std::optional<double> laser_weight;
   for (std::size_t i = 0; i < args.size(); ++i) {
     auto next = [&](std::string* v) {
       if (i + 1 >= args.size()) return false;
@@ -92,6 +97,16 @@ int RunTrain(const std::vector<std::string>& args) {
     if (args[i] == "--max-images-per-room" && next(&v) && ParseNumber(v, &max_images) && max_images >= 0) continue;
     if (args[i] == "--threads" && next(&v) && ParseNumber(v, &threads) && threads >= 0) continue;
     if (args[i] == "--laser-balance-std-penalty" && next(&v) && ParseNumber(v, &std_penalty)) continue;
+    if (args[i] == "--laser-weight" && next(&v)) {
+      double w = 0;
+      if (!ParseNumber(v, &w) || !(w >= 0 && w <= 1)) {
+        std::cerr << "roomcat train: --laser-weight " << v
+                  << ": the fusion weight must be a number in [0, 1]\n";
+        return kExitUsage;
+      }
+      laser_weight = w;
+      continue;
+    }
     std::cerr << "roomcat train: bad argument '" << args[i] << "'\n" << kTrainUsage;
     return kExitUsage;
   }
@@ -105,6 +120,7 @@ int RunTrain(const std::vector<std::string>& args) {
   options.method = *parsed;
   if (max_images >= 0) options.max_images_per_room = static_cast<int>(max_images);
   options.laser_balance_std_penalty = std_penalty;
+  if (laser_weight) options.laser_weight = *laser_weight;
   if (Status s = options.Validate(); !s.ok()) {
     std::cerr << "roomcat train: --laser-balance-std-penalty: " << s.message() << "\n";
     return kExitUsage;
@@ -153,6 +169,8 @@ int RunTrain(const std::vector<std::string>& args) {
             << " best vote); " << report.vision_parts
             << " parts of " << report.images << " images -> " << report.vision_exemplars
             << " vision exemplars (temperature " << report.temperature << ")\n";
+  std::cout << "fusion: laser weight " << model->laser_weight << ", vision weight "
+            << 1 - model->laser_weight << " (eq. 9)\n";
   if (const std::vector<double>* b =
           model->laser_balance_for(categorize::LaserVote::kMean, /*temperature=*/false)) {
     std::ostringstream line;

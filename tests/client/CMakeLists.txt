@@ -12,7 +12,7 @@ roomcat_add_test(roomcat_load_command_test
 if(TARGET roomcat_cli_eval)
   roomcat_add_test(roomcat_eval_command_test
     SOURCES eval_command_test.cc
-    DEPS roomcat_cli_eval roomcat_core_sim)
+    DEPS roomcat_cli_eval roomcat_core_sim roomcat_testing_rooms)
 endif()
 roomcat_add_test(roomcat_client_test
   SOURCES roomcat_client_test.cc
@@ -20,3 +20,9 @@ roomcat_add_test(roomcat_client_test
 roomcat_add_test(roomcat_parse_number_test
   SOURCES parse_number_test.cc
   DEPS roomcat_core_common)
+# `roomcat train` in process on a tiny generated dataset.
+if(TARGET roomcat_cli_model)
+  roomcat_add_test(roomcat_train_command_test
+    SOURCES train_command_test.cc
+    DEPS roomcat_cli_model roomcat_testing_rooms)
+endif()

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/sim/dataset_builder.h"
+#include "tests/testing/procedural_rooms.h"
 #include "tests/testing/temp_dir.h"
 
 namespace roomcat::client {
@@ -28,20 +29,11 @@ std::string ReadAll(const fs::path& p) {
   return s.str();
 }
 
-// 12 procedural rooms (2 per category), one 40-scan tour each, no images.
+// testing::BuildTinyDataset's 12 rooms; a failed build fails the test.
 fs::path TinyDataset(const fs::path& root, int seed = 3) {
-  sim::DatasetBuildOptions o;
-  o.preset = "procedural";
-  o.seed = seed;
-  o.out = root / "dataset";
-  o.images = "none";
-  o.rooms_per_category = 2;
-  o.threads = 1;
-  o.simulation.min_tours = o.simulation.max_tours = 1;
-  o.simulation.tour.scans_per_tour = 40;
-  auto m = sim::BuildDataset(o);
-  EXPECT_TRUE(m.ok()) << m.status().ToString();
-  return o.out;
+  auto built = testing::BuildTinyDataset(root, static_cast<uint64_t>(seed));
+  EXPECT_TRUE(built.ok()) << built.status().ToString();
+  return built.ok() ? *built : root / "dataset";
 }
 
 std::vector<fs::path> PsiFiles(const fs::path& cache) {

@@ -5,6 +5,21 @@
 
 namespace roomcat::testing {
 
+Result<std::filesystem::path> BuildTinyDataset(const std::filesystem::path& root,
+                                               uint64_t seed) {
+  sim::DatasetBuildOptions o;
+  o.preset = "procedural";
+  o.seed = seed;
+  o.out = root / "dataset";
+  o.images = "none";
+  o.rooms_per_category = 2;
+  o.threads = 1;
+  o.simulation.min_tours = o.simulation.max_tours = 1;
+  o.simulation.tour.scans_per_tour = 40;
+  RC_RETURN_IF_ERROR(sim::BuildDataset(o).status());
+  return o.out;
+}
+
 Result<std::vector<sim::DatasetRoom>> BuildProceduralRooms(const std::filesystem::path& dir,
                                                            const ProceduralRooms& spec) {
   sim::DatasetBuildOptions build;

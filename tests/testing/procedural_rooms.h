@@ -30,6 +30,12 @@ struct ProceduralRooms {
 Result<std::vector<sim::DatasetRoom>> BuildProceduralRooms(const std::filesystem::path& dir,
                                                            const ProceduralRooms& spec);
 
+// 12 procedural rooms (2 per category), one 40-scan tour each, no images,
+// built in `root`/dataset: the smallest dataset the CLI commands' tests run
+// end to end on. Returns the dataset folder.
+Result<std::filesystem::path> BuildTinyDataset(const std::filesystem::path& root,
+                                               uint64_t seed = 3);
+
 // Rooms as training input, each labelled by its category in
 // CategorySet::Default() (-1 for a label outside it, which training refuses).
 // Points into `rooms`, which must outlive the result.
