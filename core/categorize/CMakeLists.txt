@@ -1,6 +1,7 @@
 roomcat_core_library(roomcat_core_categorize
   SOURCES
     distribution.cc
+    fusion_calibration.cc
     model.cc
     recall_balance.cc
     shape_model.cc

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <tuple>
 #include <utility>
 
 #include "core/categorize/recall_balance.h"
@@ -27,6 +29,120 @@ const std::vector<double>* RoomModel::laser_balance_for(LaserVote vote, bool tem
   }
   return nullptr;
 }
+
+const FusionCalibration* RoomModel::fusion_for(LaserVote vote, bool temperature,
+                                              bool laser_balance) const {
+  for (const FusionCalibration& f : fusion) {
+    if (f.vote == vote && f.temperature == temperature && f.laser_balance == laser_balance) {
+      return &f;
+    }
+  }
+  return nullptr;
+}
+
+const char* LearnedUseName(LearnedUse u) {
+  switch (u) {
+    case LearnedUse::kOff: return "off";
+    case LearnedUse::kIfLearned: return "if learned";
+    case LearnedUse::kRequired: return "required";
+  }
+  return "?";
+}
+
+namespace {
+
+// "mean vote, τ off, laser balance on": a laser rule in words.
+std::string RuleName(LaserVote vote, bool temperature, bool laser_balance) {
+  return std::string(LaserVoteName(vote)) + " vote, laser.temperature " +
+         (temperature ? "on" : "off") + ", laser balance " + (laser_balance ? "on" : "off");
+}
+
+// Per-category weights as the trainer makes them: within [1e-6, 1e6].
+Status CheckWeights(const std::string& where, const google::protobuf::RepeatedField<double>& w,
+                    const CategorySet& categories) {
+  if (w.size() != categories.size()) {
+    return InvalidArgumentError(where + " has " + std::to_string(w.size()) + " weights for " +
+                                std::to_string(categories.size()) + " categories");
+  }
+  for (int c = 0; c < w.size(); ++c) {
+    // The trainer's weights are within e^±3; far outside, p_c ∝ w_c p_c
+    // would overflow or wipe out the vote.
+    if (!(w[c] >= 1e-6 && w[c] <= 1e6)) {
+      char value[32];
+      std::snprintf(value, sizeof value, "%g", w[c]);
+      return InvalidArgumentError(where + " weight of " + categories.name(c) + " = " + value +
+                                  "; it must be in [1e-6, 1e6]");
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+namespace {
+
+const char* CropModeName(vision::CropMode m) {
+  switch (m) {
+    case vision::CropMode::kSingle: return "single";
+    case vision::CropMode::kThreeCrop: return "three";
+    case vision::CropMode::kTenCrop: return "ten";
+  }
+  return "single";
+}
+
+std::string FileNameOf(const std::string& path) {
+  return path.empty() ? "" : std::filesystem::path(path).filename().string();
+}
+
+Result<vision::DnnExtractorOptions> FeatureConfigFromProto(const v1::VisionFeatureConfig& c) {
+  const std::string where = "dictionary feature_config";
+  vision::DnnExtractorOptions o;
+  o.model_path = c.model_file();
+  o.config_path = c.config_file();
+  o.output_layer = c.output_layer();
+  o.input_width = c.input_width();
+  o.input_height = c.input_height();
+  if (c.mean_size() != 3) {
+    return InvalidArgumentError(where + " has " + std::to_string(c.mean_size()) +
+                                " mean values; it needs 3");
+  }
+  for (int i = 0; i < 3; ++i) o.mean[i] = c.mean(i);
+  o.scale = c.scale();
+  o.swap_rb = c.swap_rb();
+  if (c.crop_mode() == "single") {
+    o.crop_mode = vision::CropMode::kSingle;
+  } else if (c.crop_mode() == "three") {
+    o.crop_mode = vision::CropMode::kThreeCrop;
+  } else if (c.crop_mode() == "ten") {
+    o.crop_mode = vision::CropMode::kTenCrop;
+  } else {
+    return InvalidArgumentError(where + " crop_mode '" + c.crop_mode() +
+                                "' is not single, three or ten");
+  }
+  o.ten_crop_short_side = c.ten_crop_short_side();
+  o.global_average_pool = c.global_average_pool();
+  o.l2_normalize = c.l2_normalize();
+  if (o.model_path.empty()) return InvalidArgumentError(where + " has no model_file");
+  RC_RETURN_IF_ERROR(o.Validate().WithContext(where));
+  return o;
+}
+
+void FeatureConfigToProto(const vision::DnnExtractorOptions& o, v1::VisionFeatureConfig* c) {
+  c->set_model_file(FileNameOf(o.model_path));
+  c->set_config_file(FileNameOf(o.config_path));
+  c->set_output_layer(o.output_layer);
+  c->set_input_width(o.input_width);
+  c->set_input_height(o.input_height);
+  for (double m : o.mean) c->add_mean(m);
+  c->set_scale(o.scale);
+  c->set_swap_rb(o.swap_rb);
+  c->set_crop_mode(CropModeName(o.crop_mode));
+  c->set_ten_crop_short_side(o.ten_crop_short_side);
+  c->set_global_average_pool(o.global_average_pool);
+  c->set_l2_normalize(o.l2_normalize);
+}
+
+}  // namespace
 
 Result<RoomModel> ModelFromProto(const v1::Dictionary& d) {
   RoomModel m;
@@ -76,6 +192,9 @@ Result<RoomModel> ModelFromProto(const v1::Dictionary& d) {
     }
   }
   m.feature_extractor = d.feature_extractor();
+  if (d.has_feature_config()) {
+    RC_ASSIGN_OR_RETURN(m.feature_config, FeatureConfigFromProto(d.feature_config()));
+  }
   m.laser_weight = d.laser_weight();
   for (const auto& [name, value] :
        {std::pair{"laser_temperature_mean_vote", d.laser_temperature_mean_vote()},
@@ -92,21 +211,7 @@ Result<RoomModel> ModelFromProto(const v1::Dictionary& d) {
     const std::string where = "dictionary laser_recall_balance[" + std::to_string(i) + "]";
     auto vote = ParseLaserVote(b.vote());
     if (!vote.ok()) return vote.status().WithContext(where);
-    if (b.weight_size() != m.categories.size()) {
-      return InvalidArgumentError(where + " has " + std::to_string(b.weight_size()) +
-                                  " weights for " + std::to_string(m.categories.size()) +
-                                  " categories");
-    }
-    for (int c = 0; c < b.weight_size(); ++c) {
-      // The trainer's weights are within e^±3; far outside, p_c ∝ w_c p_c
-      // would overflow or wipe out the laser vote.
-      if (!(b.weight(c) >= 1e-6 && b.weight(c) <= 1e6)) {
-        char value[32];
-        std::snprintf(value, sizeof value, "%g", b.weight(c));
-        return InvalidArgumentError(where + " weight of " + m.categories.name(c) + " = " + value +
-                                    "; it must be in [1e-6, 1e6]");
-      }
-    }
+    RC_RETURN_IF_ERROR(CheckWeights(where, b.weight(), m.categories));
     if (m.laser_exemplars.empty()) {
       return InvalidArgumentError(where + " is set, but the dictionary has no laser exemplars");
     }
@@ -119,6 +224,36 @@ Result<RoomModel> ModelFromProto(const v1::Dictionary& d) {
                                   (b.temperature() ? "on" : "off"));
     }
     m.laser_balance.push_back({*vote, b.temperature(), {b.weight().begin(), b.weight().end()}});
+  }
+  for (int i = 0; i < d.fusion_size(); ++i) {
+    const v1::FusionCalibration& f = d.fusion(i);
+    const std::string where = "dictionary fusion[" + std::to_string(i) + "]";
+    auto vote = ParseLaserVote(f.vote());
+    if (!vote.ok()) return vote.status().WithContext(where);
+    if (!(f.laser_weight() >= 0 && f.laser_weight() <= 1)) {
+      return InvalidArgumentError(where + " laser_weight = " + std::to_string(f.laser_weight()) +
+                                  "; it must be in [0, 1]");
+    }
+    if (f.fused_balance_size() > 0) {
+      RC_RETURN_IF_ERROR(CheckWeights(where + " fused_balance", f.fused_balance(), m.categories));
+    }
+    if (f.weight_source() != "training rooms" && f.weight_source() != "fixed") {
+      return InvalidArgumentError(where + " weight_source '" + f.weight_source() +
+                                  "' is neither 'training rooms' nor 'fixed'");
+    }
+    if (m.fusion_for(*vote, f.temperature(), f.laser_balance()) != nullptr) {
+      return InvalidArgumentError(where + " repeats the rule " +
+                                  RuleName(*vote, f.temperature(), f.laser_balance()));
+    }
+    FusionCalibration c;
+    c.vote = *vote;
+    c.temperature = f.temperature();
+    c.laser_balance = f.laser_balance();
+    c.laser_weight = f.laser_weight();
+    c.weight_fitted = f.weight_source() == "training rooms";
+    c.fused_balance.assign(f.fused_balance().begin(), f.fused_balance().end());
+    c.rooms = f.rooms();
+    m.fusion.push_back(std::move(c));
   }
   m.training_sessions.assign(d.training_sessions().begin(), d.training_sessions().end());
   std::sort(m.training_sessions.begin(), m.training_sessions.end());
@@ -150,6 +285,7 @@ v1::Dictionary ModelToProto(const RoomModel& m) {
   }
   d.set_vision_temperature(m.vision.temperature);
   d.set_feature_extractor(m.feature_extractor);
+  if (m.feature_config) FeatureConfigToProto(*m.feature_config, d.mutable_feature_config());
   d.set_laser_weight(m.laser_weight);
   d.set_laser_temperature_mean_vote(m.laser_temperature_mean);
   d.set_laser_temperature_best_vote(m.laser_temperature_best);
@@ -158,6 +294,16 @@ v1::Dictionary ModelToProto(const RoomModel& m) {
     out->set_vote(LaserVoteName(b.vote));
     out->set_temperature(b.temperature);
     for (double w : b.weight) out->add_weight(w);
+  }
+  for (const FusionCalibration& f : m.fusion) {
+    auto* out = d.add_fusion();
+    out->set_vote(LaserVoteName(f.vote));
+    out->set_temperature(f.temperature);
+    out->set_laser_balance(f.laser_balance);
+    out->set_laser_weight(f.laser_weight);
+    for (double w : f.fused_balance) out->add_fused_balance(w);
+    out->set_rooms(f.rooms);
+    out->set_weight_source(f.weight_fitted ? "training rooms" : "fixed");
   }
   for (const std::string& id : m.training_sessions) d.add_training_sessions(id);
   return d;
@@ -186,10 +332,12 @@ Result<std::shared_ptr<const ModelRuntime>> ModelRuntime::Create(
         " vote (it was trained before laser τ was calibrated): retrain it, or turn "
         "laser.temperature off");
   }
-  if (options.laser_balance && rt->model_->has_laser()) {
+  if (options.laser_balance != LearnedUse::kOff && rt->model_->has_laser()) {
     const std::vector<double>* b =
         rt->model_->laser_balance_for(options.laser_vote, options.laser_temperature);
-    if (b == nullptr) {
+    if (b != nullptr) {
+      rt->laser_balance_ = *b;
+    } else if (options.laser_balance == LearnedUse::kRequired) {
       return FailedPreconditionError(
           std::string("the laser recall balance is on, but the dictionary has none for the ") +
           LaserVoteName(options.laser_vote) + " vote with laser.temperature " +
@@ -197,10 +345,62 @@ Result<std::shared_ptr<const ModelRuntime>> ModelRuntime::Create(
           " (it was trained before the balance was fitted): retrain it, or turn "
           "laser.balance off");
     }
-    rt->laser_balance_ = *b;
+  }
+  rt->fusion_weight_ = rt->model_->laser_weight;
+  const FusionCalibration* fusion = rt->model_->fusion_for(
+      options.laser_vote, options.laser_temperature, !rt->laser_balance_.empty());
+  const std::string rule =
+      RuleName(options.laser_vote, options.laser_temperature, !rt->laser_balance_.empty());
+  const bool both = rt->model_->has_laser() && rt->model_->has_vision();
+  if (both && options.fusion_weight != LearnedUse::kOff) {
+    if (fusion != nullptr) {
+      rt->fusion_weight_ = fusion->laser_weight;
+    } else if (options.fusion_weight == LearnedUse::kRequired) {
+      return FailedPreconditionError(
+          "fusion.learned_weight is on, but the dictionary has no fusion weight learned for "
+          "the " + rule + " (it was trained before fusion was calibrated): retrain it, or "
+          "turn fusion.learned_weight off");
+    }
+  }
+  if (both && options.fused_balance != LearnedUse::kOff) {
+    if (fusion != nullptr && !fusion->fused_balance.empty()) {
+      rt->fused_balance_ = fusion->fused_balance;
+    } else if (options.fused_balance == LearnedUse::kRequired) {
+      return FailedPreconditionError(
+          "fusion.balance is on, but the dictionary has no fused recall balance for the " +
+          rule + " (it was trained before fusion was calibrated, or its training rooms did "
+          "not cover every category): retrain it, or turn fusion.balance off");
+    }
   }
   if (rt->model_->has_vision()) {
-    RC_ASSIGN_OR_RETURN(auto extractor, vision::CreateFeatureExtractor(options.features));
+    vision::FeatureExtractorOptions features = options.features;
+    if (const auto& recorded = rt->model_->feature_config) {
+      if (features.dnn.model_path.empty()) {
+        return FailedPreconditionError(
+            "the dictionary's vision exemplars come from the CNN '" + recorded->model_path +
+            "' (layer '" + recorded->output_layer +
+            "'), but this server has no vision model: set vision { model_path model_config_path "
+            "} to that model's files");
+      }
+      for (const auto& [what, mine, theirs] :
+           {std::tuple{"model_path", FileNameOf(features.dnn.model_path),
+                       FileNameOf(recorded->model_path)},
+            std::tuple{"model_config_path", FileNameOf(features.dnn.config_path),
+                       FileNameOf(recorded->config_path)}}) {
+        if (mine != theirs) {
+          return FailedPreconditionError(std::string("vision.") + what + " names '" + mine +
+                                         "' but the dictionary's exemplars come from '" +
+                                         theirs + "'");
+        }
+      }
+      vision::DnnExtractorOptions merged = *recorded;
+      merged.model_path = features.dnn.model_path;
+      merged.config_path = features.dnn.config_path;
+      merged.framework = features.dnn.framework;
+      merged.batch_size = features.dnn.batch_size;
+      features.dnn = merged;
+    }
+    RC_ASSIGN_OR_RETURN(auto extractor, vision::CreateFeatureExtractor(features));
     const int dim = rt->model_->vision.dimension();
     if (extractor->name() != rt->model_->feature_extractor || extractor->dimension() != dim) {
       return FailedPreconditionError(
@@ -246,8 +446,29 @@ Result<Distribution> ModelRuntime::VisionVote(const sensor::Image& image) const 
   return Distribution{std::move(p), true};
 }
 
+std::string ModelRuntime::Describe() const {
+  std::string out = std::string(LaserVoteName(options_.laser_vote)) + " laser vote, τ " +
+                    (options_.laser_temperature ? "on" : "off") + ", laser balance " +
+                    (laser_balance_.empty() ? "off" : "on") + ", w " +
+                    std::to_string(fusion_weight_).substr(0, 4);
+  const FusionCalibration* f = model_->fusion_for(options_.laser_vote,
+                                                  options_.laser_temperature,
+                                                  !laser_balance_.empty());
+  if (f != nullptr && f->laser_weight == fusion_weight_) {
+    out += f->weight_fitted ? " (learned)" : " (fixed at training)";
+  }
+  out += ", fused balance ";
+  out += fused_balance_.empty() ? "off" : "on";
+  return out;
+}
+
+Result<RoomAnswer> SessionVotes::Answer(const ModelRuntime& runtime) const {
+  return Answer(runtime.fusion_weight(), runtime.laser_balance(), runtime.fused_balance());
+}
+
 Result<RoomAnswer> SessionVotes::Answer(double laser_weight,
-                                        const std::vector<double>& laser_balance) const {
+                                        const std::vector<double>& laser_balance,
+                                        const std::vector<double>& fused_balance) const {
   RoomAnswer a;
   RC_ASSIGN_OR_RETURN(a.laser, SoftVote(laser_, k_));
   if (!laser_balance.empty()) {
@@ -255,6 +476,9 @@ Result<RoomAnswer> SessionVotes::Answer(double laser_weight,
   }
   RC_ASSIGN_OR_RETURN(a.vision, SoftVote(vision_, k_));
   RC_ASSIGN_OR_RETURN(a.fused, Fuse(a.laser, a.vision, laser_weight));
+  if (!fused_balance.empty() && a.laser.available && a.vision.available) {
+    RC_ASSIGN_OR_RETURN(a.fused, ApplyRecallBalance(a.fused, fused_balance));
+  }
   a.lmvgs = static_cast<int>(laser_.size());
   a.images = static_cast<int>(vision_.size());
   return a;
@@ -275,7 +499,7 @@ Result<RoomAnswer> CategorizeSession(const ModelRuntime& runtime,
       votes.AddVision(*d);
     }
   }
-  return votes.Answer(runtime.model().laser_weight, runtime.laser_balance());
+  return votes.Answer(runtime);
 }
 
 }  // namespace roomcat::categorize

@@ -7,10 +7,12 @@
 // exchanged form.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/categorize/distribution.h"
+#include "core/categorize/fusion_calibration.h"
 #include "core/common/categories.h"
 #include "core/common/status.h"
 #include "core/common/thread_pool.h"
@@ -42,6 +44,10 @@ struct RoomModel {
   std::vector<CategoryId> laser_categories;  // one per laser exemplar
   vision::VisionDictionary vision;           // empty exemplars: no vision modality
   std::string feature_extractor;             // FeatureExtractor::name() the features came from
+  // The CNN options the vision features came from (model_path and
+  // config_path hold file names only); absent for the built-in descriptor
+  // and in dictionaries from before it was recorded.
+  std::optional<vision::DnnExtractorOptions> feature_config;
   double laser_weight = 0.88;                // w of eq. (9), paper §7.3.3
   // softmax(μ/τ) temperatures of the two laser vote rules, calibrated at
   // training (0: not calibrated). Used only with RuntimeOptions::laser_temperature.
@@ -51,6 +57,10 @@ struct RoomModel {
   // empty for dictionaries trained before the balance was. Used only with
   // RuntimeOptions::laser_balance.
   std::vector<LaserBalance> laser_balance;
+  // Fusion learned at training, one per laser rule (vote, τ, laser balance);
+  // empty for dictionaries trained before it was, or without both
+  // modalities (then answers fuse with laser_weight, no fused balance).
+  std::vector<FusionCalibration> fusion;
   // Session ids of the rooms learned from (sorted, unique): what an
   // incremental retrain has already seen.
   std::vector<std::string> training_sessions;
@@ -62,7 +72,16 @@ struct RoomModel {
   bool has_vision() const;
   // The balance of a rule; nullptr when the dictionary has none for it.
   const std::vector<double>* laser_balance_for(LaserVote vote, bool temperature) const;
+  // The fusion learned for a laser rule; nullptr when the dictionary has none.
+  const FusionCalibration* fusion_for(LaserVote vote, bool temperature, bool laser_balance) const;
 };
+
+// How the runtime uses a parameter the dictionary may have learned:
+// never; when the dictionary has it (else without it, and the server says
+// so); or always (a dictionary without it is refused, FAILED_PRECONDITION
+// naming the parameter).
+enum class LearnedUse { kOff, kIfLearned, kRequired };
+const char* LearnedUseName(LearnedUse u);  // "off" | "if learned" | "required"
 
 Result<RoomModel> ModelFromProto(const v1::Dictionary& dictionary);
 v1::Dictionary ModelToProto(const RoomModel& model);
@@ -85,7 +104,14 @@ struct RuntimeOptions {
   // dictionary's recall balance for this rule (laser_vote,
   // laser_temperature), before fusion. Not in the paper: it evens out
   // eq. (8)'s category bias (tests/eval/RESULTS.md, "--laser-balance").
-  bool laser_balance = false;
+  // Default: applied when the dictionary has it (tests/eval/RESULTS.md,
+  // "A Std penalty in the laser balance").
+  LearnedUse laser_balance = LearnedUse::kIfLearned;
+  // Fusion (docs/spec.md §10.1): the dictionary's w learned for this laser
+  // rule instead of its single laser_weight, and the fused answer's recall
+  // balance. Default: used when the dictionary has them.
+  LearnedUse fusion_weight = LearnedUse::kIfLearned;
+  LearnedUse fused_balance = LearnedUse::kIfLearned;
   Status Validate() const;
 };
 
@@ -94,7 +120,10 @@ struct RuntimeOptions {
 class ModelRuntime {
  public:
   // FAILED_PRECONDITION when the configured feature extractor is not the one
-  // the model's vision exemplars were learned with.
+  // the model's vision exemplars were learned with. With a model that
+  // records its CNN options (RoomModel::feature_config), the server's config
+  // gives only the model files (whose names must match) and the rest comes
+  // from the model.
   static Result<std::shared_ptr<const ModelRuntime>> Create(std::shared_ptr<const RoomModel> model,
                                                             const RuntimeOptions& options,
                                                             ThreadPool* pool);
@@ -104,6 +133,12 @@ class ModelRuntime {
   int num_categories() const { return model_->categories.size(); }
   // The recall balance applied to a room's laser distribution (empty: none).
   const std::vector<double>& laser_balance() const { return laser_balance_; }
+  // w of eq. (9) the answers fuse with, and the fused recall balance (empty:
+  // none), as chosen from the dictionary by the options.
+  double fusion_weight() const { return fusion_weight_; }
+  const std::vector<double>& fused_balance() const { return fused_balance_; }
+  // One line saying which learned parameters this runtime applies.
+  std::string Describe() const;
 
   // The LMVGs of a session's scans, one per short tour.
   Result<std::vector<laser::TourLmvg>> Lmvgs(const sensor::RoomSession& session) const;
@@ -122,6 +157,8 @@ class ModelRuntime {
   std::shared_ptr<const RoomModel> model_;
   RuntimeOptions options_;
   std::vector<double> laser_balance_;
+  double fusion_weight_ = 0.88;
+  std::vector<double> fused_balance_;
   std::vector<matching::HashedGraph> hashed_exemplars_;
   std::unique_ptr<matching::BatchMatcher> matcher_;  // thread-safe, caches ψ
   std::optional<vision::VisionPartExtractor> vision_;
@@ -143,9 +180,12 @@ class SessionVotes {
   void AddLaser(const Distribution& d) { laser_.push_back(d); }
   void AddVision(const Distribution& d) { vision_.push_back(d); }
   // The room's laser distribution is the soft vote of its LMVGs, weighted by
-  // `laser_balance` when that is not empty; then the pool of eq. (9).
-  Result<RoomAnswer> Answer(double laser_weight,
-                            const std::vector<double>& laser_balance = {}) const;
+  // `laser_balance` when that is not empty; then the pool of eq. (9), then
+  // the fused answer weighted by `fused_balance` when that is not empty.
+  Result<RoomAnswer> Answer(double laser_weight, const std::vector<double>& laser_balance = {},
+                            const std::vector<double>& fused_balance = {}) const;
+  // As the runtime answers: its fusion weight and balances.
+  Result<RoomAnswer> Answer(const ModelRuntime& runtime) const;
 
  private:
   int k_;

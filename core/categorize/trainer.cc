@@ -98,6 +98,7 @@ struct LabelledParts {
   std::vector<std::vector<float>> vectors;            // per part, all images
   std::vector<CategoryId> labels;                     // per part
   std::vector<int64_t> image;                         // per part: its image
+  std::vector<int> image_room;                        // per used image: its training room
 };
 
 // Shared plumbing of TrainModel and UpdateModel: progress, cancellation.
@@ -211,12 +212,14 @@ Result<LabelledParts> ExtractVisionParts(const std::vector<TrainingRoom>& rooms,
                                                 options.runtime.vision, std::move(extractor)));
   std::vector<const sensor::Image*> images;
   LabelledParts out;
-  for (const TrainingRoom& r : rooms) {
+  for (std::size_t room = 0; room < rooms.size(); ++room) {
+    const TrainingRoom& r = rooms[room];
     const int n = std::min<int>(static_cast<int>(r.session->images.size()),
                                 options.max_images_per_room);
     for (int i = 0; i < n; ++i) {
       images.push_back(&r.session->images[i]);
       out.image_labels.push_back(r.category);
+      out.image_room.push_back(static_cast<int>(room));
     }
   }
   out.image_features.resize(images.size());
@@ -379,23 +382,32 @@ Result<std::vector<double>> CalibrateLaserTemperature(
   return out;
 }
 
-Result<std::vector<std::vector<double>>> FitLaserRecallBalances(
+namespace {
+
+// The laser answers of the training rooms of `scored`, each LMVG voting as
+// ModelRuntime::LaserVote would but with the exemplars of other rooms only:
+// per room (in first-seen order) its room id, label, whether its category has
+// an exemplar outside it, and each rule's soft vote over its LMVGs.
+struct LaserRoomAnswers {
+  std::vector<int> room;
+  std::vector<CategoryId> label;
+  std::vector<bool> recallable;
+  std::vector<std::vector<Distribution>> answer;  // [room][rule]
+};
+
+Result<LaserRoomAnswers> LaserAnswersOutsideOwnRoom(
     learning::AffinityProvider& psi, const std::vector<learning::ElementId>& scored,
     const std::vector<CategoryId>& labels,
     const std::vector<std::vector<learning::ElementId>>& exemplars,
-    const std::function<int(learning::ElementId)>& room_of, const std::vector<LaserRule>& rules,
-    double std_penalty) {
+    const std::function<int(learning::ElementId)>& room_of, const std::vector<LaserRule>& rules) {
   const int k = static_cast<int>(exemplars.size());
   if (scored.size() != labels.size()) {
     return InvalidArgumentError(std::to_string(scored.size()) + " scored LMVGs but " +
                                 std::to_string(labels.size()) + " labels");
   }
   ExemplarsOutsideOwnRoom others(exemplars, room_of);
-  // Per room (in first-seen order): its label, whether its category has an
-  // exemplar outside it, and each rule's LMVG votes.
   std::map<int, int> slot_of_room;
-  std::vector<CategoryId> room_label;
-  std::vector<bool> recallable;
+  LaserRoomAnswers out;
   std::vector<std::vector<std::vector<Distribution>>> votes;  // [room][rule][lmvg]
   for (std::size_t i = 0; i < scored.size(); ++i) {
     if (labels[i] < 0 || labels[i] >= k) {
@@ -410,14 +422,15 @@ Result<std::vector<std::vector<double>>> FitLaserRecallBalances(
     }
     RC_ASSIGN_OR_RETURN(const auto* by, others.Psi(psi, scored[i], own));
     const auto& by_category = *by;
-    auto [it, fresh] = slot_of_room.try_emplace(own, static_cast<int>(room_label.size()));
+    auto [it, fresh] = slot_of_room.try_emplace(own, static_cast<int>(out.label.size()));
     if (fresh) {
-      room_label.push_back(labels[i]);
-      recallable.push_back(!by_category[labels[i]].empty());
+      out.room.push_back(own);
+      out.label.push_back(labels[i]);
+      out.recallable.push_back(!by_category[labels[i]].empty());
       votes.emplace_back(rules.size());
-    } else if (room_label[it->second] != labels[i]) {
+    } else if (out.label[it->second] != labels[i]) {
       return InvalidArgumentError("room " + std::to_string(own) + " has LMVGs of categories " +
-                                  std::to_string(room_label[it->second]) + " and " +
+                                  std::to_string(out.label[it->second]) + " and " +
                                   std::to_string(labels[i]));
     }
     for (std::size_t r = 0; r < rules.size(); ++r) {
@@ -426,15 +439,35 @@ Result<std::vector<std::vector<double>>> FitLaserRecallBalances(
       votes[it->second][r].push_back(std::move(d));
     }
   }
+  out.answer.resize(votes.size());
+  for (std::size_t m = 0; m < votes.size(); ++m) {
+    for (std::size_t r = 0; r < rules.size(); ++r) {
+      RC_ASSIGN_OR_RETURN(Distribution d, SoftVote(votes[m][r], k));
+      out.answer[m].push_back(std::move(d));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<std::vector<std::vector<double>>> FitLaserRecallBalances(
+    learning::AffinityProvider& psi, const std::vector<learning::ElementId>& scored,
+    const std::vector<CategoryId>& labels,
+    const std::vector<std::vector<learning::ElementId>>& exemplars,
+    const std::function<int(learning::ElementId)>& room_of, const std::vector<LaserRule>& rules,
+    double std_penalty) {
+  const int k = static_cast<int>(exemplars.size());
+  RC_ASSIGN_OR_RETURN(LaserRoomAnswers answers,
+                      LaserAnswersOutsideOwnRoom(psi, scored, labels, exemplars, room_of, rules));
   std::vector<std::vector<double>> out;
   for (std::size_t r = 0; r < rules.size(); ++r) {
     std::vector<Distribution> rooms;
     std::vector<CategoryId> truth;
-    for (std::size_t m = 0; m < room_label.size(); ++m) {
-      if (!recallable[m]) continue;
-      RC_ASSIGN_OR_RETURN(Distribution d, SoftVote(votes[m][r], k));
-      rooms.push_back(std::move(d));
-      truth.push_back(room_label[m]);
+    for (std::size_t m = 0; m < answers.label.size(); ++m) {
+      if (!answers.recallable[m]) continue;
+      rooms.push_back(answers.answer[m][r]);
+      truth.push_back(answers.label[m]);
     }
     RC_ASSIGN_OR_RETURN(std::vector<double> w, FitRecallBalance(rooms, truth, k, std_penalty));
     out.push_back(std::move(w));
@@ -491,6 +524,95 @@ std::vector<LaserBalance> BlendLaserBalances(const std::vector<LaserBalance>& cu
 
 }  // namespace
 
+namespace {
+
+// The four laser vote rules of the runtime (mean / best vote, τ off / on; a
+// rule whose τ is not calibrated is left out).
+std::vector<LaserRule> RuntimeLaserRules(const RoomModel& model) {
+  std::vector<LaserRule> rules = {{LaserVote::kMean, 0}, {LaserVote::kBest, 0}};
+  if (model.laser_temperature_mean > 0) rules.push_back({LaserVote::kMean, model.laser_temperature_mean});
+  if (model.laser_temperature_best > 0) rules.push_back({LaserVote::kBest, model.laser_temperature_best});
+  return rules;
+}
+
+// Each training room's vision answer as the runtime would give it, but
+// against the exemplars of other rooms only (unavailable without images).
+Result<std::vector<Distribution>> VisionAnswersOutsideOwnRoom(const LabelledParts& parts,
+                                                              const vision::VisionDictionary& dict,
+                                                              int num_rooms, ThreadPool* pool,
+                                                              const Run& run, double from,
+                                                              double to) {
+  const int k = dict.categories.size();
+  vision::VisionDictionary by_room = dict;  // sources: the exemplar's room
+  for (auto& sources : by_room.sources) {
+    for (int64_t& s : sources) s = s >= 0 ? parts.image_room[static_cast<std::size_t>(s)] : -1;
+  }
+  std::vector<Distribution> image_answer(parts.image_features.size(), Distribution::Unavailable(k));
+  RC_RETURN_IF_ERROR(ParallelSteps(
+      pool, parts.image_features.size(), run, "fusion", from, to, [&](std::size_t i) -> Status {
+        if (parts.image_features[i].rows() == 0) return Status::Ok();
+        RC_ASSIGN_OR_RETURN(std::vector<double> p,
+                            vision::CategorizeImage(parts.image_features[i], by_room,
+                                                    parts.image_room[i]));
+        image_answer[i] = Distribution{std::move(p), true};
+        return Status::Ok();
+      }));
+  std::vector<std::vector<Distribution>> per_room(num_rooms);
+  for (std::size_t i = 0; i < image_answer.size(); ++i) {
+    per_room[parts.image_room[i]].push_back(image_answer[i]);
+  }
+  std::vector<Distribution> out;
+  for (const auto& images : per_room) {
+    RC_ASSIGN_OR_RETURN(Distribution d, SoftVote(images, k));
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+// Step 6 of TrainModel: the fusion of every laser rule, with and without the
+// laser balance (docs/spec.md §10.1).
+Result<std::vector<FusionCalibration>> CalibrateFusion(const RoomModel& model,
+                                                       const LaserRoomAnswers& laser,
+                                                       const std::vector<LaserRule>& rules,
+                                                       const std::vector<Distribution>& vision,
+                                                       const std::vector<CategoryId>& room_label,
+                                                       const TrainerOptions& options) {
+  const int k = model.categories.size();
+  std::vector<FusionCalibration> out;
+  for (std::size_t r = 0; r < rules.size(); ++r) {
+    const bool temperature = rules[r].temperature > 0;
+    const std::vector<double>* balance = model.laser_balance_for(rules[r].vote, temperature);
+    for (bool balanced : {false, true}) {
+      if (balanced && balance == nullptr) continue;
+      std::vector<Distribution> l, v;
+      std::vector<CategoryId> y;
+      for (std::size_t m = 0; m < laser.room.size(); ++m) {
+        if (!laser.recallable[m]) continue;
+        Distribution d = laser.answer[m][r];
+        if (balanced) {
+          RC_ASSIGN_OR_RETURN(d, ApplyRecallBalance(d, *balance));
+        }
+        l.push_back(std::move(d));
+        v.push_back(vision[laser.room[m]]);
+        y.push_back(room_label[laser.room[m]]);
+      }
+      RC_ASSIGN_OR_RETURN(
+          FusionCalibration f,
+          FitFusionCalibration(l, v, y, k,
+                               options.learn_laser_weight ? std::nullopt
+                                                          : std::optional<double>(options.laser_weight),
+                               options.laser_weight));
+      f.vote = rules[r].vote;
+      f.temperature = temperature;
+      f.laser_balance = balanced;
+      out.push_back(std::move(f));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
                              const CategorySet& categories, const TrainerOptions& options,
                              ThreadPool* pool, const TrainingProgress& progress,
@@ -510,6 +632,8 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
   model.categories = categories;
   model.laser_weight = options.laser_weight;
   model.training_sessions = SessionIds(rooms);
+  LaserRoomAnswers laser_answers;  // for the fusion step
+  std::vector<LaserRule> laser_rules;
 
   // 1. Vocabulary (layers 2, 3) from a stride of the training scans.
   run.Tell("vocabulary", 0.0);
@@ -566,6 +690,10 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
         FitModelLaserBalances(*psi, all, laser.labels, exemplars.members, room_of,
                               model.laser_temperature_mean, model.laser_temperature_best,
                               options.laser_balance_std_penalty));
+    laser_rules = RuntimeLaserRules(model);
+    RC_ASSIGN_OR_RETURN(laser_answers,
+                        LaserAnswersOutsideOwnRoom(*psi, all, laser.labels, exemplars.members,
+                                                   room_of, laser_rules));
   }
   if (run.Stop()) return Cancelled();
 
@@ -587,10 +715,31 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
     RC_ASSIGN_OR_RETURN(auto exemplars, SelectDictionary(options.method, *psi, part_members,
                                                          options, true, pool));
     model.vision = VisionDictionaryOf(exemplars, parts.vectors, parts.image, categories);
+    if (!options.runtime.features.dnn.model_path.empty()) {
+      model.feature_config = options.runtime.features.dnn;
+    }
     rep.vision_exemplars = exemplars.total();
     RC_ASSIGN_OR_RETURN(model.vision.temperature, CalibrateOnParts(parts, model.vision));
-    model.vision.sources.clear();  // only needed for calibration
     rep.temperature = model.vision.temperature;
+    // 6. Fusion, learned when both modalities are there.
+    if (model.has_laser() && !laser_answers.room.empty()) {
+      run.Tell("fusion", 0.95);
+      RC_ASSIGN_OR_RETURN(std::vector<Distribution> vision_answers,
+                          VisionAnswersOutsideOwnRoom(parts, model.vision,
+                                                      static_cast<int>(rooms.size()), pool, run,
+                                                      0.95, 0.99));
+      std::vector<CategoryId> room_label;
+      for (const TrainingRoom& r : rooms) room_label.push_back(r.category);
+      RC_ASSIGN_OR_RETURN(model.fusion, CalibrateFusion(model, laser_answers, laser_rules,
+                                                        vision_answers, room_label, options));
+      // Servers that read only laser_weight fuse with the w of the default
+      // rule (mean vote, τ off, laser balance on).
+      if (const FusionCalibration* f = model.fusion_for(LaserVote::kMean, false, true)) {
+        model.laser_weight = f->laser_weight;
+      }
+      rep.fusion = model.fusion;
+    }
+    model.vision.sources.clear();  // only needed for calibration
   }
   rep.laser_temperature_mean = model.laser_temperature_mean;
   rep.laser_temperature_best = model.laser_temperature_best;
@@ -677,6 +826,7 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
   model.categories = categories;
   model.vocabulary = current.vocabulary;  // the exemplar LMVGs are built on it
   model.laser_weight = current.laser_weight;
+  model.fusion = current.fusion;  // kept, as w is: docs/spec.md §10.1
   model.feature_extractor = current.feature_extractor;
   model.training_sessions = SessionIds(new_rooms, current.training_sessions);
 

@@ -34,11 +34,19 @@ struct TrainerOptions {
   learning::MiniBatchOptions vision_batching;
   learning::AffinityPropagationOptions ap;
   int max_images_per_room = 20;        // images beyond this are not used for training
-  double laser_weight = 0.88;          // fusion weight stored in the model
+  // Fusion (docs/spec.md §10.1): by default w is learned per laser rule on
+  // the training rooms' answers (each without its own room's exemplars),
+  // with the fused recall balance at that w. learn_laser_weight = false
+  // fixes w = laser_weight for every rule (roomcat train --laser-weight);
+  // laser_weight is also the w of a model without both modalities.
+  bool learn_laser_weight = true;
+  double laser_weight = 0.88;
   // λ of the laser recall balance: its weights maximize the training rooms'
   // Msr − λ·Std instead of their Msr (FitRecallBalance). 0 = Msr alone; at
   // most kMaxStdPenalty (beyond it the fit is "equal recalls at any cost").
-  double laser_balance_std_penalty = 0;
+  // Default 2: the E configuration of tests/eval/RESULTS.md ("A Std penalty
+  // in the laser balance"), pre-registered and judged on 15 draws.
+  double laser_balance_std_penalty = 2;
   static constexpr double kMaxStdPenalty = 100;
   // Incremental training (UpdateModel): most exemplars a modality's
   // dictionary may hold; beyond it another mini-batch epoch compresses the
@@ -66,6 +74,8 @@ struct TrainingReport {
   bool incremental = false;
   int laser_compression_epochs = 0;
   int vision_compression_epochs = 0;
+  // TrainModel: the fusion learned per laser rule (also in the model).
+  std::vector<FusionCalibration> fusion;
 };
 
 struct TrainingRoom {

@@ -132,7 +132,8 @@ std::vector<double> TemperatureSoftmax(
 }
 
 Result<std::vector<double>> CategorizeImage(
-    const FeatureMatrix& parts, const VisionDictionary& dictionary) {
+    const FeatureMatrix& parts, const VisionDictionary& dictionary,
+    int64_t exclude_source) {
   if (parts.rows() == 0)
     return InvalidArgumentError("vision: image has no parts");
   if (!(dictionary.temperature > 0) || !std::isfinite(dictionary.temperature)) {
@@ -140,7 +141,7 @@ Result<std::vector<double>> CategorizeImage(
         "vision dictionary: temperature must be > 0 (calibrate it)");
   }
   RC_ASSIGN_OR_RETURN(const Eigen::MatrixXf best,
-                      BestCategoryAffinities(parts, dictionary));
+                      BestCategoryAffinities(parts, dictionary, exclude_source));
   std::vector<double> votes(dictionary.categories.size(), 0.0);
   for (Eigen::Index i = 0; i < best.rows(); ++i) {
     const std::vector<double> p =

@@ -55,9 +55,12 @@ std::vector<double> TemperatureSoftmax(
 
 // Per-image soft vote over its parts (the normalized sum of their softmax
 // distributions). INVALID_ARGUMENT when there are no parts, the feature
-// length differs, or the dictionary has no temperature.
+// length differs, or the dictionary has no temperature. `exclude_source` as
+// for BestCategoryAffinities (training scores its rooms without their own
+// exemplars).
 Result<std::vector<double>> CategorizeImage(const FeatureMatrix& parts,
-                                            const VisionDictionary& dictionary);
+                                            const VisionDictionary& dictionary,
+                                            int64_t exclude_source = -1);
 
 // Per-room soft vote: the normalized sum of the images' distributions.
 // INVALID_ARGUMENT on no images or mismatched lengths.

@@ -1,3 +1,3 @@
 roomcat_add_test(roomcat_core_categorize_test
-  SOURCES distribution_test.cc recall_balance_test.cc shape_model_test.cc trainer_test.cc
+  SOURCES distribution_test.cc fusion_calibration_test.cc recall_balance_test.cc shape_model_test.cc trainer_test.cc
   DEPS roomcat_core_categorize roomcat_core_sim roomcat_testing_rooms)

@@ -498,8 +498,11 @@ TEST_F(TrainerTest, TheLaserRecallBalanceIsLearnedStoredAndUsedWhenAskedFor) {
   weights[0] = std::exp(1.5);
   auto shared = std::make_shared<const RoomModel>(std::move(*model));
   RuntimeOptions plain = Options().runtime;
+  plain.laser_balance = LearnedUse::kOff;
+  plain.fusion_weight = LearnedUse::kOff;  // the dictionary's single w (fusion: its own test)
+  plain.fused_balance = LearnedUse::kOff;
   RuntimeOptions balanced = plain;
-  balanced.laser_balance = true;
+  balanced.laser_balance = LearnedUse::kRequired;
   auto plain_rt = ModelRuntime::Create(shared, plain, &pool);
   auto balanced_rt = ModelRuntime::Create(shared, balanced, &pool);
   ASSERT_TRUE(plain_rt.ok() && balanced_rt.ok());
@@ -614,6 +617,117 @@ TEST_F(TrainerTest, TheRuntimeVotesWithTheConfiguredLaserRule) {
     for (int c = 0; c < got->size(); ++c)
       EXPECT_NEAR(got->p[c], expected->p[c], 1e-9) << LaserVoteName(vote) << " category " << c;
   }
+}
+
+}  // namespace
+}  // namespace roomcat::categorize
+
+namespace roomcat::categorize {
+namespace {
+
+// docs/spec.md §10.1: training learns w and the fused balance per laser rule;
+// the runtime serves them by default, a dictionary without them still serves
+// with its single w, and a config that requires them refuses it by name.
+TEST_F(TrainerTest, FusionIsLearnedPerLaserRuleAndServedByDefault) {
+  ThreadPool pool({.num_threads = 2});
+  TrainingReport report;
+  auto model = TrainModel(Rooms([](std::size_t) { return true; }), CategorySet::Default(),
+                          Options(), &pool, nullptr, &report);
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  ASSERT_TRUE(model->has_laser() && model->has_vision());
+  const int k = CategorySet::Default().size();
+  int rules = 2 + (model->laser_temperature_mean > 0) + (model->laser_temperature_best > 0);
+  ASSERT_EQ(static_cast<int>(model->fusion.size()), 2 * rules) << "each rule, balance off / on";
+  EXPECT_EQ(report.fusion.size(), model->fusion.size());
+  for (const FusionCalibration& f : model->fusion) {
+    EXPECT_TRUE(f.weight_fitted);
+    EXPECT_GE(f.laser_weight, 0);
+    EXPECT_LE(f.laser_weight, 1);
+    EXPECT_GT(f.rooms, 0);
+    EXPECT_EQ(static_cast<int>(f.fused_balance.size()), k);
+  }
+  const FusionCalibration* served = model->fusion_for(LaserVote::kMean, false, true);
+  ASSERT_NE(served, nullptr);
+  EXPECT_DOUBLE_EQ(model->laser_weight, served->laser_weight)
+      << "servers that read only laser_weight get the default rule's w";
+
+  // Stored with the dictionary and read back as it was.
+  auto back = ModelFromProto(ModelToProto(*model));
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ASSERT_EQ(back->fusion.size(), model->fusion.size());
+  for (std::size_t i = 0; i < model->fusion.size(); ++i) {
+    EXPECT_EQ(back->fusion[i].vote, model->fusion[i].vote);
+    EXPECT_EQ(back->fusion[i].laser_balance, model->fusion[i].laser_balance);
+    EXPECT_DOUBLE_EQ(back->fusion[i].laser_weight, model->fusion[i].laser_weight);
+    EXPECT_EQ(back->fusion[i].fused_balance, model->fusion[i].fused_balance);
+  }
+
+  // The default runtime: laser balance, learned w and fused balance.
+  auto shared = std::make_shared<const RoomModel>(std::move(*model));
+  auto rt = ModelRuntime::Create(shared, Options().runtime, &pool);
+  ASSERT_TRUE(rt.ok()) << rt.status().ToString();
+  EXPECT_FALSE((*rt)->laser_balance().empty());
+  EXPECT_DOUBLE_EQ((*rt)->fusion_weight(), served->laser_weight);
+  EXPECT_EQ((*rt)->fused_balance(), served->fused_balance);
+  RuntimeOptions paper = Options().runtime;
+  paper.laser_balance = paper.fusion_weight = paper.fused_balance = LearnedUse::kOff;
+  auto plain = ModelRuntime::Create(shared, paper, &pool);
+  ASSERT_TRUE(plain.ok());
+  const sensor::RoomSession& session = (*rooms_)[0].session;
+  auto a = CategorizeSession(**plain, session);
+  auto b = CategorizeSession(**rt, session);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_TRUE(a->laser.available && a->vision.available);
+  auto laser = ApplyRecallBalance(a->laser, (*rt)->laser_balance());
+  ASSERT_TRUE(laser.ok());
+  auto pooled = Fuse(*laser, a->vision, served->laser_weight);
+  ASSERT_TRUE(pooled.ok());
+  auto expected = ApplyRecallBalance(*pooled, served->fused_balance);
+  ASSERT_TRUE(expected.ok());
+  for (int c = 0; c < k; ++c) EXPECT_NEAR(b->fused.p[c], expected->p[c], 1e-12) << c;
+
+  // A dictionary from before fusion was learned serves with its single w...
+  RoomModel old = *shared;
+  old.fusion.clear();
+  old.laser_weight = 0.7;
+  auto old_shared = std::make_shared<const RoomModel>(std::move(old));
+  auto old_rt = ModelRuntime::Create(old_shared, Options().runtime, &pool);
+  ASSERT_TRUE(old_rt.ok()) << old_rt.status().ToString();
+  EXPECT_DOUBLE_EQ((*old_rt)->fusion_weight(), 0.7);
+  EXPECT_TRUE((*old_rt)->fused_balance().empty());
+  // ...and is refused by a config that requires either, naming it.
+  for (auto field : {&RuntimeOptions::fusion_weight, &RuntimeOptions::fused_balance}) {
+    RuntimeOptions required = Options().runtime;
+    required.*field = LearnedUse::kRequired;
+    auto refused = ModelRuntime::Create(old_shared, required, &pool);
+    ASSERT_FALSE(refused.ok());
+    EXPECT_EQ(refused.status().code(), StatusCode::kFailedPrecondition);
+    const std::string name =
+        field == &RuntimeOptions::fusion_weight ? "fusion.learned_weight" : "fusion.balance";
+    EXPECT_NE(refused.status().message().find(name), std::string::npos)
+        << refused.status().message();
+    EXPECT_NE(refused.status().message().find("mean vote"), std::string::npos);
+  }
+}
+
+TEST_F(TrainerTest, AFixedLaserWeightIsEveryRulesWeight) {
+  ThreadPool pool({.num_threads = 2});
+  TrainerOptions o = Options();
+  o.learn_laser_weight = false;
+  o.laser_weight = 0.3;
+  auto model = TrainModel(Rooms([](std::size_t) { return true; }), CategorySet::Default(), o,
+                          &pool);
+  ASSERT_TRUE(model.ok()) << model.status().ToString();
+  ASSERT_FALSE(model->fusion.empty());
+  EXPECT_DOUBLE_EQ(model->laser_weight, 0.3);
+  for (const FusionCalibration& f : model->fusion) {
+    EXPECT_DOUBLE_EQ(f.laser_weight, 0.3);
+    EXPECT_FALSE(f.weight_fitted);
+    EXPECT_FALSE(f.fused_balance.empty()) << "the fused balance is fitted at the fixed w";
+  }
+  auto back = ModelFromProto(ModelToProto(*model));
+  ASSERT_TRUE(back.ok());
+  EXPECT_FALSE(back->fusion.front().weight_fitted);
 }
 
 }  // namespace
