@@ -81,7 +81,8 @@ void ApplyDefaults(v1::ServerOptions* o) {
   if (!o->has_metrics_address()) o->set_metrics_address("");
   if (!o->has_export_chunk_bytes()) o->set_export_chunk_bytes(1 << 20);
   if (!o->has_max_message_bytes()) o->set_max_message_bytes(64ll << 20);
-  if (!o->has_laser_weight()) o->set_laser_weight(0.88);
+  // laser_weight, laser.balance and fusion stay unset: unset has a meaning
+  // of its own (learned / used when the dictionary has it).
   if (!o->has_reflection()) o->set_reflection(true);
   if (!o->has_max_dictionary_bytes()) o->set_max_dictionary_bytes(1ll << 30);
 
@@ -107,7 +108,6 @@ void ApplyDefaults(v1::ServerOptions* o) {
   if (!l->has_node_keep_fraction()) l->set_node_keep_fraction(1.0 / 3.0);
   if (!l->has_vote()) l->set_vote("mean");
   if (!l->has_temperature()) l->set_temperature(false);
-  if (!l->has_balance()) l->set_balance(false);
 
   auto* v = o->mutable_vision();
   if (!v->has_resize_width()) v->set_resize_width(500);
@@ -125,7 +125,7 @@ void ApplyDefaults(v1::ServerOptions* o) {
   if (!g->has_max_dictionary_size()) g->set_max_dictionary_size(5000);
   if (!g->has_max_laser_exemplars()) g->set_max_laser_exemplars(400);
   if (!g->has_seed()) g->set_seed(1);
-  if (!g->has_laser_balance_std_penalty()) g->set_laser_balance_std_penalty(0);
+  if (!g->has_laser_balance_std_penalty()) g->set_laser_balance_std_penalty(2);
 }
 
 Status ValidateServerOptions(const v1::ServerOptions& o) {
@@ -241,7 +241,13 @@ categorize::RuntimeOptions RuntimeOptionsFrom(const v1::ServerOptions& o) {
   // Validated by ValidateServerOptions; an unset value stays the mean.
   if (auto vote = categorize::ParseLaserVote(o.laser().vote()); vote.ok()) r.laser_vote = *vote;
   r.laser_temperature = o.laser().temperature();
-  r.laser_balance = o.laser().balance();
+  const auto use = [](bool has, bool value) {
+    return !has ? categorize::LearnedUse::kIfLearned
+                : (value ? categorize::LearnedUse::kRequired : categorize::LearnedUse::kOff);
+  };
+  r.laser_balance = use(o.laser().has_balance(), o.laser().balance());
+  r.fusion_weight = use(o.fusion().has_learned_weight(), o.fusion().learned_weight());
+  r.fused_balance = use(o.fusion().has_balance(), o.fusion().balance());
   r.vision.target_width = o.vision().resize_width();
   r.vision.filter.min_diagonal_fraction = o.vision().min_diagonal_fraction();
   r.vision.filter.min_side_ratio = o.vision().min_side_ratio();
@@ -255,7 +261,8 @@ categorize::RuntimeOptions RuntimeOptionsFrom(const v1::ServerOptions& o) {
 categorize::TrainerOptions TrainerOptionsFrom(const v1::ServerOptions& o) {
   categorize::TrainerOptions t;
   t.runtime = RuntimeOptionsFrom(o);
-  t.laser_weight = o.laser_weight();
+  t.learn_laser_weight = !o.has_laser_weight();
+  if (o.has_laser_weight()) t.laser_weight = o.laser_weight();
   t.vision_batching.batch_size = o.learning().batch_size();
   t.vision_batching.seed = o.learning().seed();
   t.laser_mcabe.seed = o.learning().seed();

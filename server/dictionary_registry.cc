@@ -70,7 +70,7 @@ Result<v1::DictionaryInfo> DictionaryRegistry::Activate(const std::string& versi
     readiness = readiness_;
   }
   if (readiness) readiness(true);
-  Logger("server")->info("dictionary {} is active", version);
+  Logger("server")->info("dictionary {} is active: {}", version, loaded->runtime->Describe());
   Notify(Event(loaded->info, v1::DictionaryEvent::ACTIVATED));
   return loaded->info;
 }

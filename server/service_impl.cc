@@ -80,7 +80,7 @@ grpc::ServerUnaryReactor* RoomCategorizerService::Categorize(grpc::CallbackServe
       return;
     }
     const auto& model = active->runtime->model();
-    FillCategorization(*answer, model.categories, model.laser_weight, response);
+    FillCategorization(*answer, model.categories, active->runtime->fusion_weight(), response);
     response->set_dictionary_version(active->info.version());
     response->set_latency_ms(std::chrono::duration<double, std::milli>(
                                  std::chrono::steady_clock::now() - start)
@@ -147,6 +147,20 @@ grpc::ServerUnaryReactor* RoomCategorizerService::GetDictionary(
   }
   auto info = context_->Registry()->store()->GetInfo(version);
   if (!info.ok()) return FinishUnary(ctx, ToGrpcStatus(info.status()));
+  auto content = context_->Registry()->store()->Load(version);
+  if (!content.ok()) return FinishUnary(ctx, ToGrpcStatus(content.status()));
+  v1::DictionaryParameters* p = info->mutable_parameters();
+  p->set_feature_extractor(content->feature_extractor());
+  if (content->has_feature_config()) *p->mutable_feature_config() = content->feature_config();
+  p->set_vision_temperature(content->vision_temperature());
+  p->set_laser_weight(content->laser_weight());
+  p->set_laser_temperature_mean_vote(content->laser_temperature_mean_vote());
+  p->set_laser_temperature_best_vote(content->laser_temperature_best_vote());
+  *p->mutable_laser_recall_balance() = content->laser_recall_balance();
+  *p->mutable_fusion() = content->fusion();
+  if (auto active = context_->Registry()->Active(); active && active->info.version() == version) {
+    p->set_served(active->runtime->Describe());
+  }
   *response = std::move(*info);
   return FinishUnary(ctx, grpc::Status::OK);
 }

@@ -18,13 +18,13 @@ TEST(ConfigTest, EmptyConfigGivesTheDocumentedDefaults) {
   auto o = ParseServerOptions("");
   ASSERT_TRUE(o.ok()) << o.status().ToString();
   EXPECT_EQ(o->listen_address(), "127.0.0.1:50051");
-  EXPECT_DOUBLE_EQ(o->laser_weight(), 0.88);
+  EXPECT_FALSE(o->has_laser_weight()) << "unset: retrains learn w (docs/spec.md §10.1)";
   EXPECT_DOUBLE_EQ(o->matching().sigma_eta(), 0.2);
   EXPECT_DOUBLE_EQ(o->matching().sigma_d(), 0.2);
   EXPECT_DOUBLE_EQ(o->matching().sigma_alpha(), 0.35);
   EXPECT_EQ(o->laser().tour_length(), 225);
   EXPECT_EQ(o->vision().resize_width(), 500);
-  EXPECT_DOUBLE_EQ(o->learning().laser_balance_std_penalty(), 0.0);
+  EXPECT_DOUBLE_EQ(o->learning().laser_balance_std_penalty(), 2.0);
   auto penalized = ParseServerOptions("learning { laser_balance_std_penalty: 2 }");
   ASSERT_TRUE(penalized.ok()) << penalized.status().ToString();
   EXPECT_DOUBLE_EQ(penalized->learning().laser_balance_std_penalty(), 2.0);
@@ -109,11 +109,21 @@ TEST(ConfigTest, TheLaserVoteIsTheMeanUnlessBestIsAskedFor) {
   auto bad = ParseServerOptions("laser { temperature: 3 }");
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("temperature"), std::string::npos) << bad.status().message();
-  EXPECT_FALSE(by_default->laser().balance()) << "no recall balance by default (the paper)";
-  EXPECT_FALSE(RuntimeOptionsFrom(*by_default).laser_balance);
+  // The balance and the learned fusion are used when the dictionary has
+  // them (unset), required (true) or off (false).
+  EXPECT_FALSE(by_default->laser().has_balance()) << "unset means: when the dictionary has it";
+  EXPECT_EQ(RuntimeOptionsFrom(*by_default).laser_balance, categorize::LearnedUse::kIfLearned);
+  EXPECT_EQ(RuntimeOptionsFrom(*by_default).fusion_weight, categorize::LearnedUse::kIfLearned);
+  EXPECT_EQ(RuntimeOptionsFrom(*by_default).fused_balance, categorize::LearnedUse::kIfLearned);
   auto balanced = ParseServerOptions("laser { balance: true }");
   ASSERT_TRUE(balanced.ok()) << balanced.status().ToString();
-  EXPECT_TRUE(RuntimeOptionsFrom(*balanced).laser_balance);
+  EXPECT_EQ(RuntimeOptionsFrom(*balanced).laser_balance, categorize::LearnedUse::kRequired);
+  auto paper = ParseServerOptions(
+      "laser { balance: false } fusion { learned_weight: false balance: false }");
+  ASSERT_TRUE(paper.ok()) << paper.status().ToString();
+  EXPECT_EQ(RuntimeOptionsFrom(*paper).laser_balance, categorize::LearnedUse::kOff);
+  EXPECT_EQ(RuntimeOptionsFrom(*paper).fusion_weight, categorize::LearnedUse::kOff);
+  EXPECT_EQ(RuntimeOptionsFrom(*paper).fused_balance, categorize::LearnedUse::kOff);
   auto bad_balance = ParseServerOptions("laser { balance: \"yes\" }");
   ASSERT_FALSE(bad_balance.ok());
   EXPECT_NE(bad_balance.status().message().find("balance"), std::string::npos)
@@ -129,7 +139,10 @@ TEST(ConfigTest, EveryLearningFieldReachesTheTrainer) {
   const categorize::TrainerOptions t = TrainerOptionsFrom(*o);
   EXPECT_DOUBLE_EQ(t.laser_weight, 0.7);
   EXPECT_EQ(t.runtime.pipeline.local_map.scans_per_map, 150);
-  EXPECT_TRUE(t.runtime.laser_balance);
+  EXPECT_EQ(t.runtime.laser_balance, categorize::LearnedUse::kRequired);
+  EXPECT_FALSE(t.learn_laser_weight) << "a configured laser_weight fixes w";
+  EXPECT_TRUE(TrainerOptionsFrom(*ParseServerOptions("")).learn_laser_weight);
+  EXPECT_DOUBLE_EQ(TrainerOptionsFrom(*ParseServerOptions("")).laser_balance_std_penalty, 2);
   EXPECT_EQ(t.vision_batching.batch_size, 1234);
   EXPECT_EQ(t.vision_batching.seed, 9u);
   EXPECT_EQ(t.laser_mcabe.seed, 9u);
@@ -141,8 +154,9 @@ TEST(ConfigTest, EveryLearningFieldReachesTheTrainer) {
   auto d = ParseServerOptions("");
   ASSERT_TRUE(d.ok());
   const categorize::TrainerOptions td = TrainerOptionsFrom(*d);
-  EXPECT_DOUBLE_EQ(td.laser_balance_std_penalty, 0.0);
-  EXPECT_DOUBLE_EQ(td.laser_weight, 0.88);
+  EXPECT_DOUBLE_EQ(td.laser_balance_std_penalty, categorize::TrainerOptions().laser_balance_std_penalty);
+  EXPECT_TRUE(td.learn_laser_weight);
+  EXPECT_DOUBLE_EQ(td.laser_weight, categorize::TrainerOptions().laser_weight);
   EXPECT_TRUE(td.Validate().ok()) << td.Validate().ToString();
 }
 

@@ -150,6 +150,7 @@ TEST_F(SessionTest, WithTheRecallBalanceOnTheStreamedLaserAnswerIsTheBalancedOne
   // The learned weights may be near 1 on these few rooms: the mean vote's
   // are set by hand, so that ignoring them would show.
   categorize::RoomModel balanced = *model_;
+  balanced.fusion.clear();  // about the laser balance: w is the dictionary's laser_weight
   std::vector<double>* weights = nullptr;
   for (auto& b : balanced.laser_balance) {
     if (b.vote == categorize::LaserVote::kMean && !b.temperature) weights = &b.weight;
@@ -169,9 +170,12 @@ TEST_F(SessionTest, WithTheRecallBalanceOnTheStreamedLaserAnswerIsTheBalancedOne
   // What the server must answer: the paper's pipeline, then the
   // dictionary's balance for the mean vote on the room's laser answer.
   ThreadPool pool({.num_threads = 1});
+  categorize::RuntimeOptions paper = RuntimeOptionsFrom(Options("unused"));
+  paper.laser_balance = categorize::LearnedUse::kOff;
+  paper.fusion_weight = categorize::LearnedUse::kOff;
+  paper.fused_balance = categorize::LearnedUse::kOff;
   auto plain = categorize::ModelRuntime::Create(
-      std::make_shared<const categorize::RoomModel>(*model_),
-      RuntimeOptionsFrom(Options("unused")), &pool);
+      std::make_shared<const categorize::RoomModel>(*model_), paper, &pool);
   ASSERT_TRUE(plain.ok()) << plain.status().ToString();
   double moved = 0;
   for (std::size_t r = 0; r < rooms_->size(); r += 7) {
