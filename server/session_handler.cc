@@ -138,7 +138,7 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
                                     std::to_string(Clock::now().time_since_epoch().count())
                               : start.session_id();
     session_.flat_id = start.flat_id();
-    tour_length_ = dictionary_->runtime->options().pipeline.local_map.scans_per_map;
+    cutter_.emplace(dictionary_->runtime->options().pipeline);
     laser_on_ = dictionary_->runtime->model().has_laser();
     Logger("server")->info("session {} of robot {} started on dictionary {}",
                            session_.session_id, session_.robot_id, dictionary_->info.version());
@@ -164,11 +164,11 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
                                   std::to_string(session_.scans.back().stamp));
     }
     RC_RETURN_IF_ERROR(AddBytesLocked(proto.ranges_size() * 8ll));
+    const double stamp = scan->stamp;
     session_.scans.push_back(std::move(*scan));
-    const int n = static_cast<int>(session_.scans.size());
-    if (laser_on_ && n - tour_start_ >= tour_length_) {
-      RC_RETURN_IF_ERROR(ScheduleTourLocked(tour_start_, n - tour_start_));
-      tour_start_ = n;
+    // The tours this scan completes, cut as offline (laser::TourCutter).
+    for (const laser::TourRange& t : cutter_->Add(stamp)) {
+      if (laser_on_) RC_RETURN_IF_ERROR(ScheduleTourLocked(t.first, t.count));
     }
     return Status::Ok();
   }
@@ -246,11 +246,8 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
       return InvalidArgumentError("session ended with image " + images_.begin()->first +
                                   " incomplete (no chunk marked last)");
     }
-    const int n = static_cast<int>(session_.scans.size());
-    const int min_tour = dictionary_->runtime->options().pipeline.min_tour_scans;
-    if (laser_on_ && n - tour_start_ >= min_tour) {
-      RC_RETURN_IF_ERROR(ScheduleTourLocked(tour_start_, n - tour_start_));
-      tour_start_ = n;
+    for (const laser::TourRange& t : cutter_->Finish()) {
+      if (laser_on_) RC_RETURN_IF_ERROR(ScheduleTourLocked(t.first, t.count));
     }
     ended_ = true;
     end_time_ = Clock::now();
@@ -337,8 +334,7 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
 
   void QueueProgressLocked(bool final) {
     if (finished_) return;
-    auto answer = votes_->Answer(dictionary_->runtime->model().laser_weight,
-                                 dictionary_->runtime->laser_balance());
+    auto answer = votes_->Answer(*dictionary_->runtime);
     if (!answer.ok()) {
       FinishLocked(ToGrpcStatus(answer.status()));
       return;
@@ -347,7 +343,7 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
     u.set_session_id(session_.session_id);
     v1::Categorization* c = final ? u.mutable_final() : u.mutable_progress();
     FillCategorization(*answer, dictionary_->runtime->model().categories,
-                       dictionary_->runtime->model().laser_weight, c);
+                       dictionary_->runtime->fusion_weight(), c);
     c->set_dictionary_version(dictionary_->info.version());
     if (final) {
       c->set_latency_ms(std::chrono::duration<double, std::milli>(Clock::now() - end_time_).count());
@@ -407,9 +403,8 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
   sensor::RoomSession session_;
   std::map<std::string, PendingImage> images_;
   int images_received_ = 0;
-  int tour_length_ = 225;
+  std::optional<laser::TourCutter> cutter_;  // set at `start`
   bool laser_on_ = false;
-  int tour_start_ = 0;
   int64_t bytes_ = 0;
   int outstanding_ = 0;
   bool ended_ = false;

@@ -26,7 +26,45 @@ Status PipelineOptions::Validate() const {
   RC_RETURN_IF_ERROR(lmvg.Validate());
   return FirstError(
       {CheckRange("pipeline.min_tour_scans", min_tour_scans, 1, 1e7),
-       CheckRange("pipeline.min_parts", min_parts, 0, 1e7)});
+       CheckRange("pipeline.min_parts", min_parts, 0, 1e7),
+       CheckRange("pipeline.path_break_gap_s", path_break_gap_s, 1e-3, 1e9)});
+}
+
+TourCutter::TourCutter(const PipelineOptions& options)
+    : tour_(options.local_map.scans_per_map),
+      min_(options.min_tour_scans),
+      gap_(options.path_break_gap_s) {}
+
+void TourCutter::Close(int end, std::vector<TourRange>* out) {
+  const int count = end - start_;
+  if (count > 0 && (count >= min_ || start_ == 0)) out->push_back({start_, count});
+  start_ = end;
+}
+
+std::vector<TourRange> TourCutter::Add(double stamp) {
+  std::vector<TourRange> out;
+  if (n_ > start_ && stamp - last_stamp_ > gap_) Close(n_, &out);  // the path ended
+  last_stamp_ = stamp;
+  ++n_;
+  if (n_ - start_ >= tour_) Close(n_, &out);
+  return out;
+}
+
+std::vector<TourRange> TourCutter::Finish() {
+  std::vector<TourRange> out;
+  Close(n_, &out);
+  return out;
+}
+
+std::vector<TourRange> CutTours(const sensor::RoomSession& session,
+                                const PipelineOptions& options) {
+  TourCutter cutter(options);
+  std::vector<TourRange> out;
+  for (const auto& scan : session.scans) {
+    for (const TourRange& t : cutter.Add(scan.stamp)) out.push_back(t);
+  }
+  for (const TourRange& t : cutter.Finish()) out.push_back(t);
+  return out;
 }
 
 std::vector<Pose2> OdometryAtScans(const sensor::RoomSession& session) {
@@ -117,14 +155,10 @@ Result<std::vector<TourLmvg>> BuildSessionLmvgs(
                            std::to_string(i));
   }
   const std::vector<Pose2> odometry = OdometryAtScans(session);
-  const int n = static_cast<int>(session.scans.size());
-  const int tour = options.local_map.scans_per_map;
   std::vector<TourLmvg> out;
-  for (int first = 0; first < n; first += tour) {
-    const int count = std::min(tour, n - first);
-    if (count < options.min_tour_scans && !(first == 0 && count > 0)) break;
-    RC_ASSIGN_OR_RETURN(TourLmvg t, BuildTourLmvg(session, odometry, first,
-                                                  count, vocabulary, options));
+  for (const TourRange& r : CutTours(session, options)) {
+    RC_ASSIGN_OR_RETURN(TourLmvg t, BuildTourLmvg(session, odometry, r.first,
+                                                  r.count, vocabulary, options));
     if (static_cast<int>(t.map.parts.size()) < options.min_parts) continue;
     out.push_back(std::move(t));
   }

@@ -23,8 +23,45 @@ struct PipelineOptions {
   lmvg::BuilderOptions lmvg;  // node down-sampling and visibility (SPEC §6)
   int min_tour_scans = 20;    // a trailing tour shorter than this is dropped
   int min_parts = 3;          // a local map with fewer parts gives no LMVG
+  // A gap between consecutive scan stamps longer than this ends the robot's
+  // path: the next scan starts a new tour (docs/spec.md §5.1).
+  double path_break_gap_s = 2.0;
   Status Validate() const;
 };
+
+// Where a session's scans are cut into short tours (docs/spec.md §5.1): a
+// tour ends after local_map.scans_per_map scans, or where the robot's path
+// ends (a stamp gap over path_break_gap_s; dataset rooms put 10 s between
+// their tours, whose odometry restarts at the origin); a piece shorter than
+// min_tour_scans is dropped unless it is the session's first. The one rule
+// of the streaming session, Categorize and the evaluation: scans are fed as
+// they arrive, and each call returns the tours it completed.
+struct TourRange {
+  int first = 0;
+  int count = 0;
+};
+class TourCutter {
+ public:
+  explicit TourCutter(const PipelineOptions& options);
+  // Scan number scans_seen() arrives with `stamp`; returns the tours that are
+  // complete now (at most two: the path that ended before it, none or the
+  // tour it fills).
+  std::vector<TourRange> Add(double stamp);
+  // The session ended: the last, partial tour if it is kept.
+  std::vector<TourRange> Finish();
+  int scans_seen() const { return n_; }
+
+ private:
+  void Close(int end, std::vector<TourRange>* out);
+  int tour_, min_;
+  double gap_;
+  int n_ = 0, start_ = 0;
+  double last_stamp_ = 0;
+};
+
+// Every tour of a recorded session, as TourCutter cuts them.
+std::vector<TourRange> CutTours(const sensor::RoomSession& session,
+                                const PipelineOptions& options);
 
 struct TourLmvg {
   int first_scan = 0;  // index into the session's scans

@@ -86,3 +86,69 @@ TEST(PipelineTest, MalformedScanIsRejectedWithItsIndex) {
 
 }  // namespace
 }  // namespace roomcat::laser
+
+namespace roomcat::laser {
+namespace {
+
+// docs/spec.md §5.1: one tour cutter for the streaming session, Categorize
+// and the evaluation.
+std::vector<TourRange> Cut(const std::vector<double>& stamps, int tour, int min_tour) {
+  PipelineOptions o;
+  o.local_map.scans_per_map = tour;
+  o.min_tour_scans = min_tour;
+  TourCutter cutter(o);
+  std::vector<TourRange> out;
+  for (double t : stamps) {
+    for (const TourRange& r : cutter.Add(t)) out.push_back(r);
+  }
+  for (const TourRange& r : cutter.Finish()) out.push_back(r);
+  return out;
+}
+
+std::vector<double> Path(double start, int scans) {
+  std::vector<double> s;
+  for (int i = 0; i < scans; ++i) s.push_back(start + 0.1 * i);
+  return s;
+}
+
+std::string Show(const std::vector<TourRange>& tours) {
+  std::string out;
+  for (const TourRange& t : tours) out += std::to_string(t.first) + "+" + std::to_string(t.count) + " ";
+  return out;
+}
+
+TEST(TourCutterTest, ToursEndAfterNScansOrWhereThePathEnds) {
+  // One path of 25 scans, tours of 10: two full tours, the trailing 5 kept
+  // (>= min 5).
+  EXPECT_EQ(Show(Cut(Path(0, 25), 10, 5)), "0+10 10+10 20+5 ");
+  // A trailing piece shorter than min is dropped...
+  EXPECT_EQ(Show(Cut(Path(0, 23), 10, 5)), "0+10 10+10 ");
+  // ...but a session shorter than a tour still gives its one tour.
+  EXPECT_EQ(Show(Cut(Path(0, 3), 10, 5)), "0+3 ");
+  // Two paths (a 10 s gap, as dataset rooms have between tours): no tour
+  // straddles them, whatever N is.
+  std::vector<double> two = Path(0, 12);
+  for (double t : Path(20, 12)) two.push_back(t);
+  EXPECT_EQ(Show(Cut(two, 10, 2)), "0+10 10+2 12+10 22+2 ");
+  EXPECT_EQ(Show(Cut(two, 100, 5)), "0+12 12+12 ");
+  EXPECT_EQ(Show(Cut(two, 12, 5)), "0+12 12+12 ");
+}
+
+TEST(TourCutterTest, FedScanByScanItCutsAsTheWholeSession) {
+  sensor::RoomSession session;
+  std::vector<double> stamps = Path(0, 31);
+  for (double t : Path(50, 17)) stamps.push_back(t);
+  for (double t : stamps) {
+    sensor::LaserScan s;
+    s.stamp = t;
+    session.scans.push_back(s);
+  }
+  PipelineOptions o;
+  o.local_map.scans_per_map = 15;
+  o.min_tour_scans = 4;
+  EXPECT_EQ(Show(CutTours(session, o)), Show(Cut(stamps, 15, 4)));
+  EXPECT_EQ(Show(CutTours(session, o)), "0+15 15+15 31+15 ");
+}
+
+}  // namespace
+}  // namespace roomcat::laser
