@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <mutex>
@@ -113,9 +114,36 @@ std::optional<std::string> ReadAll(const std::filesystem::path& path) {
   return s.str();
 }
 
+// What a cache was computed from: every room's id and the bytes of every
+// file in its folder (scans, odometry, images, metadata), so that a dataset
+// rebuilt with the same room ids but other data never reuses a cache
+// (issue 31). FNV-1a over the contents, streamed.
 std::string RoomsKey(const std::vector<std::filesystem::path>& room_dirs) {
   std::string key;
-  for (const auto& d : room_dirs) key += d.filename().string() + ";";
+  std::vector<char> buffer(1 << 16);
+  for (const auto& d : room_dirs) {
+    key += d.filename().string() + "{";
+    std::vector<std::filesystem::path> files;
+    std::error_code ec;
+    for (auto it = std::filesystem::recursive_directory_iterator(d, ec);
+         !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec)) {
+      if (it->is_regular_file()) files.push_back(it->path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      uint64_t h = 1469598103934665603ull;
+      std::ifstream in(f, std::ios::binary);
+      while (in) {
+        in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+        for (std::streamsize i = 0; i < in.gcount(); ++i) {
+          h ^= static_cast<unsigned char>(buffer[static_cast<std::size_t>(i)]);
+          h *= 1099511628211ull;
+        }
+      }
+      key += std::filesystem::relative(f, d).string() + "=" + std::to_string(h) + ";";
+    }
+    key += "}";
+  }
   return key;
 }
 
@@ -199,7 +227,9 @@ Status LaserFeatureOptions::Validate() const {
 std::string LaserFeatureOptions::Describe() const {
   std::ostringstream s;
   s.precision(17);
-  s << "laser-v1 scans_per_map=" << pipeline.local_map.scans_per_map
+  // v2: tours end where the robot's path does (laser::TourCutter).
+  s << "laser-v2 scans_per_map=" << pipeline.local_map.scans_per_map
+    << " path_break_gap_s=" << pipeline.path_break_gap_s
     << " node_keep_fraction=" << pipeline.lmvg.node_keep_fraction
     << " min_tour_scans=" << pipeline.min_tour_scans
     << " min_parts=" << pipeline.min_parts

@@ -1,10 +1,11 @@
 roomcat_add_test(roomcat_core_eval_test
   SOURCES
     cross_validation_test.cc
+    features_cache_test.cc
     folds_test.cc
     laser_variants_test.cc
     metrics_test.cc
     psi_cache_test.cc
     separability_test.cc
     summary_test.cc
-  DEPS roomcat_core_eval roomcat_testing_lmvg)
+  DEPS roomcat_core_eval roomcat_testing_lmvg roomcat_testing_rooms)
