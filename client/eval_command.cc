@@ -14,6 +14,7 @@
 #include "client/eval_summary_command.h"
 #include "client/parse_number.h"
 #include "client/progress.h"
+#include "client/vision_model.h"
 #include "core/categorize/trainer.h"
 #include "core/common/thread_pool.h"
 #include "core/eval/cross_validation.h"
@@ -368,31 +369,14 @@ Result<eval::VisionData> BuildVisionData(const Args& args, const Rooms& rooms,
                                          ThreadPool* pool) {
   eval::VisionFeatureOptions vo;
   vo.max_images_per_room = args.max_images;
-  if (args.vision_model == "yolo") {
-    const char* shared = std::getenv("ROOMCAT_SHARED_DATA");
-    const fs::path dir =
-        fs::path(shared && *shared ? shared : "/work/shared/data") / "models" /
-        "yolo-fastest-1.1";
-    if (!fs::exists(dir / "yolo-fastest-1.1.weights")) {
-      return NotFoundError(
-          "--vision-model yolo needs " + dir.string() +
-          " (use --vision-model builtin on a machine without it)");
-    }
-    auto& o = vo.features.dnn;
-    o.model_path = (dir / "yolo-fastest-1.1.weights").string();
-    o.config_path = (dir / "yolo-fastest-1.1.cfg").string();
-    o.output_layer =
-        "leaky_105";  // see tests/eval/RESULTS.md, Vision (issue 7)
-    o.input_width = o.input_height = 224;
-    o.scale = 1.0 / 255.0;
-    o.swap_rb = true;
-    o.global_average_pool = true;
-    o.l2_normalize = true;
-  } else if (args.vision_model != "builtin") {
+  if (args.vision_model != "yolo" && args.vision_model != "builtin") {
     return InvalidArgumentError(
         "--vision-model must be yolo or builtin, got '" + args.vision_model +
         "'");
   }
+  VisionModelArgs vm;
+  vm.model = args.vision_model;
+  RC_ASSIGN_OR_RETURN(vo.features, ResolveVisionModel(vm));
   ProgressBar bar("vision parts");
   RC_ASSIGN_OR_RETURN(
       eval::VisionFeatures f,

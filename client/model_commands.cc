@@ -12,6 +12,7 @@
 #include "client/parse_number.h"
 #include "client/progress.h"
 #include "client/server_commands.h"
+#include "client/vision_model.h"
 #include "core/categorize/trainer.h"
 #include "core/sensor/sensor_proto.h"
 #include "core/sim/dataset.h"
@@ -24,17 +25,25 @@ constexpr char kTrainUsage[] =
     "usage: roomcat train --dataset DIR --out FILE [--method mcabe|greedy|ap]\n"
     "                     [--test-every K] [--max-images-per-room N] [--threads T]\n"
     "                     [--laser-balance-std-penalty L] [--laser-weight W]\n"
-    "  Learns a dictionary (laser vocabulary, LMVG and vision exemplars) from the\n"
+    "                     [--vision-model builtin|yolo|FILE [--vision-config F]\n"
+    "                      [--vision-layer NAME] [--vision-input-size N]]\n"
+    "  Learns a dictionary (laser vocabulary, LMVG and vision exemplars, the\n"
+    "  temperatures, the laser recall balance and the fusion of eq. (9)) from the\n"
     "  dataset's rooms and writes it (roomcat.v1.Dictionary) to FILE, ready for\n"
     "  `roomcat dict import`. --test-every K holds out every K-th flat (default 0:\n"
     "  train on all rooms); `roomcat categorize --dataset DIR --test-every K` then\n"
-    "  categorizes exactly the held-out rooms. --laser-balance-std-penalty L:\n"
-    "  the laser recall balance maximizes the training rooms' Msr - L * Std\n"
-    "  instead of their Msr (default 0; the server's learning\n"
-    "  { laser_balance_std_penalty } for its retrains). --laser-weight W: the\n"
-    "  fusion weight w of eq. (9) stored in the dictionary, in [0, 1] (default\n"
-    "  0.88, the paper's); every answer of the server fuses with the active\n"
-    "  dictionary's w. `roomcat eval --experiment fusion` measures it by inner CV.\n";
+    "  categorizes exactly the held-out rooms.\n"
+    "  --laser-balance-std-penalty L: the laser recall balance maximizes the\n"
+    "  training rooms' Msr - L * Std (default 2, the E configuration; 0 = Msr).\n"
+    "  --laser-weight W: fix the fusion weight w of eq. (9) at W in [0, 1] for\n"
+    "  every laser rule (0.88 is the paper's); by default w is learned per rule\n"
+    "  on the training rooms, with the fused answers' recall balance\n"
+    "  (docs/spec.md 10.1).\n"
+    "  --vision-model: the feature extractor of the vision parts (default\n"
+    "  builtin; yolo = yolo-fastest-1.1 of $ROOMCAT_SHARED_DATA/models, default\n"
+    "  ../shared/data beside the checkout; or a weights file read by OpenCV dnn).\n"
+    "  The dictionary records it; roomcatd serving it needs the same model file\n"
+    "  in vision { model_path model_config_path }.\n";
 
 constexpr char kCategorizeUsage[] =
     "usage: roomcat categorize [--oneshot] [--max-images N] ROOM_DIR...\n"
@@ -76,13 +85,44 @@ std::string Row(const v1::CategoryDistribution& d) {
   return out.str();
 }
 
+// What training learned about fusing the two modalities, one line per rule.
+std::string FusionSummary(const categorize::RoomModel& model) {
+  std::ostringstream out;
+  const CategorySet& categories = model.categories;
+  if (model.fusion.empty()) {
+    out << "fusion: laser weight " << model.laser_weight << ", vision weight "
+        << 1 - model.laser_weight << " (eq. 9; nothing learned"
+        << (model.has_laser() && model.has_vision() ? "" : ": the model lacks a modality") << ")\n";
+    return out.str();
+  }
+  out << "fusion (eq. 9) learned per laser rule on " << model.fusion.front().rooms
+      << " training rooms:\n";
+  for (const categorize::FusionCalibration& f : model.fusion) {
+    out << "  " << categorize::LaserVoteName(f.vote) << " vote, tau "
+        << (f.temperature ? "on " : "off") << ", laser balance " << (f.laser_balance ? "on " : "off")
+        << ": w " << std::fixed << std::setprecision(2) << f.laser_weight
+        << (f.weight_fitted ? " (learned)" : " (fixed)") << ", fused balance";
+    if (f.fused_balance.empty()) {
+      out << " none";
+    } else {
+      for (int c = 0; c < categories.size(); ++c) {
+        out << (c ? ", " : " ") << categories.abbrev(c) << " " << std::setprecision(3)
+            << f.fused_balance[c];
+      }
+    }
+    out << std::defaultfloat << "\n";
+  }
+  return out.str();
+}
+
 }  // namespace
 
 int RunTrain(const std::vector<std::string>& args) {
   std::string dataset_dir, out_path, method = "mcabe";
   long test_every = 0, max_images = -1, threads = 0;
-  double std_penalty = 0;
+  std::optional<double> std_penalty;
   std::optional<double> laser_weight;
+  VisionModelArgs vision_model;
   for (std::size_t i = 0; i < args.size(); ++i) {
     auto next = [&](std::string* v) {
       if (i + 1 >= args.size()) return false;
@@ -90,13 +130,27 @@ int RunTrain(const std::vector<std::string>& args) {
       return true;
     };
     std::string v;
+    if (auto vm = ParseVisionModelFlag(args, &i, &vision_model); !vm.ok()) {
+      std::cerr << "roomcat train: " << vm.status().message() << "\n";
+      return kExitUsage;
+    } else if (*vm) {
+      continue;
+    }
     if (args[i] == "--dataset" && next(&dataset_dir)) continue;
     if (args[i] == "--out" && next(&out_path)) continue;
     if (args[i] == "--method" && next(&method)) continue;
     if (args[i] == "--test-every" && next(&v) && ParseNumber(v, &test_every) && test_every >= 0) continue;
     if (args[i] == "--max-images-per-room" && next(&v) && ParseNumber(v, &max_images) && max_images >= 0) continue;
     if (args[i] == "--threads" && next(&v) && ParseNumber(v, &threads) && threads >= 0) continue;
-    if (args[i] == "--laser-balance-std-penalty" && next(&v) && ParseNumber(v, &std_penalty)) continue;
+    if (args[i] == "--laser-balance-std-penalty" && next(&v)) {
+      double l = 0;
+      if (!ParseNumber(v, &l)) {
+        std::cerr << "roomcat train: --laser-balance-std-penalty " << v << ": not a number\n";
+        return kExitUsage;
+      }
+      std_penalty = l;
+      continue;
+    }
     if (args[i] == "--laser-weight" && next(&v)) {
       double w = 0;
       if (!ParseNumber(v, &w) || !(w >= 0 && w <= 1)) {
@@ -119,8 +173,17 @@ int RunTrain(const std::vector<std::string>& args) {
   if (!parsed.ok()) return Fail(parsed.status());
   options.method = *parsed;
   if (max_images >= 0) options.max_images_per_room = static_cast<int>(max_images);
-  options.laser_balance_std_penalty = std_penalty;
-  if (laser_weight) options.laser_weight = *laser_weight;
+  if (std_penalty) options.laser_balance_std_penalty = *std_penalty;
+  if (laser_weight) {
+    options.learn_laser_weight = false;
+    options.laser_weight = *laser_weight;
+  }
+  auto features = ResolveVisionModel(vision_model);
+  if (!features.ok()) {
+    std::cerr << "roomcat train: " << features.status().message() << "\n";
+    return features.status().code() == StatusCode::kNotFound ? kExitFailed : kExitUsage;
+  }
+  options.runtime.features = *features;
   if (Status s = options.Validate(); !s.ok()) {
     std::cerr << "roomcat train: --laser-balance-std-penalty: " << s.message() << "\n";
     return kExitUsage;
@@ -169,8 +232,8 @@ int RunTrain(const std::vector<std::string>& args) {
             << " best vote); " << report.vision_parts
             << " parts of " << report.images << " images -> " << report.vision_exemplars
             << " vision exemplars (temperature " << report.temperature << ")\n";
-  std::cout << "fusion: laser weight " << model->laser_weight << ", vision weight "
-            << 1 - model->laser_weight << " (eq. 9)\n";
+  std::cout << "vision features: " << (model->feature_extractor.empty() ? "none" : model->feature_extractor)
+            << "\n";
   if (const std::vector<double>* b =
           model->laser_balance_for(categorize::LaserVote::kMean, /*temperature=*/false)) {
     std::ostringstream line;
@@ -178,9 +241,10 @@ int RunTrain(const std::vector<std::string>& args) {
     for (int c = 0; c < categories.size(); ++c) {
       line << (c ? ", " : " ") << categories.abbrev(c) << " " << (*b)[c];
     }
-    if (std_penalty > 0) line << " (Msr - " << std::defaultfloat << std_penalty << " * Std)";
+    line << " (Msr - " << std::defaultfloat << options.laser_balance_std_penalty << " * Std)";
     std::cout << line.str() << "\n";
   }
+  std::cout << FusionSummary(*model);
   std::cout << "wrote " << out_path << " (" << bytes.size() << " bytes)\n";
   return kExitOk;
 }

@@ -65,6 +65,44 @@ void PrintInfo(const v1::DictionaryInfo& info) {
                       : 0);
   }
   std::cout << "  (laser/vision)\n";
+  if (!info.has_parameters()) return;
+  const v1::DictionaryParameters& p = info.parameters();
+  const auto abbrev = [&](int c) {
+    return c < info.categories_size() ? info.categories(c).abbrev() : std::to_string(c);
+  };
+  std::cout << "vision       " << (p.feature_extractor().empty() ? "none" : p.feature_extractor());
+  if (p.vision_temperature() > 0) std::cout << ", tau " << p.vision_temperature();
+  if (p.has_feature_config()) {
+    const auto& f = p.feature_config();
+    std::cout << " (" << f.model_file() << ", layer " << f.output_layer() << ", "
+              << f.input_width() << "x" << f.input_height() << ")";
+  }
+  std::cout << "\nlaser tau    mean vote " << p.laser_temperature_mean_vote() << ", best vote "
+            << p.laser_temperature_best_vote() << (p.laser_temperature_mean_vote() > 0 ? "" : " (none)")
+            << "\n";
+  for (const auto& b : p.laser_recall_balance()) {
+    std::cout << "laser bal.   " << b.vote() << " vote, tau " << (b.temperature() ? "on " : "off") << ":";
+    for (int c = 0; c < b.weight_size(); ++c) {
+      std::cout << (c ? ", " : " ") << abbrev(c) << " " << std::setprecision(3) << b.weight(c);
+    }
+    std::cout << "\n";
+  }
+  if (p.fusion().empty()) {
+    std::cout << "fusion       w " << p.laser_weight() << " for every rule, no fused balance "
+              << "(nothing learned)\n";
+  }
+  for (const auto& f : p.fusion()) {
+    std::cout << "fusion       " << f.vote() << " vote, tau " << (f.temperature() ? "on " : "off")
+              << ", laser balance " << (f.laser_balance() ? "on " : "off") << ": w "
+              << std::setprecision(2) << f.laser_weight() << " (" << f.weight_source() << ")"
+              << ", fused balance";
+    if (f.fused_balance().empty()) std::cout << " none";
+    for (int c = 0; c < f.fused_balance_size(); ++c) {
+      std::cout << (c ? ", " : " ") << abbrev(c) << " " << std::setprecision(3) << f.fused_balance(c);
+    }
+    std::cout << "\n";
+  }
+  if (!p.served().empty()) std::cout << "served as    " << p.served() << "\n";
 }
 
 }  // namespace
