@@ -22,6 +22,9 @@
 #if ROOMCAT_CLI_EVAL
 #include "client/eval_command.h"
 #endif
+#if ROOMCAT_CLI_SERVICE_EVAL
+#include "client/service_eval.h"
+#endif
 
 namespace {
 
@@ -127,6 +130,11 @@ int main(int argc, char** argv) {
   if (command == "train") return roomcat::client::RunTrain(args);
   if (command == "upload") return roomcat::client::RunUpload(options, args);
   if (command == "retrain") return roomcat::client::RunRetrain(options, args);
+#endif
+#if ROOMCAT_CLI_SERVICE_EVAL
+  if (command == "eval" && roomcat::client::IsServiceExperiment(args)) {
+    return roomcat::client::RunServiceEval(args);
+  }
 #endif
 #if ROOMCAT_CLI_EVAL
   if (command == "eval") return roomcat::client::RunEvalCommand(args);

@@ -26,3 +26,13 @@ if(TARGET roomcat_cli_model)
     SOURCES train_command_test.cc
     DEPS roomcat_cli_model roomcat_testing_rooms)
 endif()
+# `roomcat eval --experiment service`: trains per fold, serves with a real
+# roomcatd on loopback, streams every test room (issue 31).
+if(TARGET roomcat_cli_service_eval)
+  roomcat_add_test(roomcat_service_eval_test
+    SOURCES service_eval_test.cc
+    DEPS roomcat_cli_service_eval roomcat_testing_rooms)
+  target_compile_definitions(roomcat_service_eval_test PRIVATE
+      ROOMCATD_BIN="$<TARGET_FILE:roomcatd>")
+  add_dependencies(roomcat_service_eval_test roomcatd)
+endif()
