@@ -99,7 +99,12 @@ TEST(ImageTest, RawImageSizeMustMatchStep) {
 TEST(ImageTest, EncodedImageNeedsKnownFormatAndData) {
   Image im;
   im.format = "gif";
-  im.data = "x";
+  // Not `im.data = "x"`: at -O3 GCC 12 inlines basic_string::_M_replace on a
+  // string it cannot prove empty and warns -Wrestrict about a memcpy that
+  // cannot happen (GCC bug 105329), which -Werror makes a Release build
+  // failure. assign(count, char) takes no pointer, so there is nothing to
+  // overlap.
+  im.data.assign(1, 'x');
   EXPECT_FALSE(ValidateImage(im).ok());
   im.format = "jpeg";
   EXPECT_TRUE(ValidateImage(im).ok());
