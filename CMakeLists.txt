@@ -15,7 +15,10 @@ endif()
 
 option(ROOMCAT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ROOMCAT_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" OFF)
-option(ROOMCAT_WERROR "Treat warnings in our own code as errors" ON)
+# Off for users: a newer or older compiler's new warning (or a false positive
+# such as GCC 12's -Wrestrict at -O3) must not break their build. CI turns it
+# on (.ci/run -> deploy/test.sh).
+option(ROOMCAT_WERROR "Treat warnings in our own code as errors" OFF)
 # Core areas to build (all by default); a developer may narrow it while
 # another area is mid-change.
 set(ROOMCAT_CORE_AREAS "sensor;sim;laser;lmvg;matching;vision;learning;categorize;baselines;eval"
@@ -61,7 +64,7 @@ endif()
 # ---- dependencies, the way Debian 12 ships them ----
 find_package(Threads REQUIRED)
 find_package(Protobuf REQUIRED)            # module mode (FindProtobuf)
-find_package(gRPC CONFIG REQUIRED)          # /usr/lib/x86_64-linux-gnu/cmake/grpc
+find_package(gRPC CONFIG REQUIRED)          # gRPCConfig.cmake; elsewhere: -DCMAKE_PREFIX_PATH=<prefix>
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs dnn ml ximgproc)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)

@@ -3,10 +3,12 @@
 # roomcat (tests and benchmark programs) in build/, runs the whole suite and
 # the fleet fault test.
 # Tests that need ../shared/data skip with a message when it is absent.
+# ROOMCAT_WERROR=ON (set by .ci/run) makes our warnings errors; off by default.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
-bash deploy/build.sh -DROOMCAT_BUILD_TESTS=ON -DROOMCAT_BUILD_BENCHMARKS=ON
+bash deploy/build.sh -DROOMCAT_BUILD_TESTS=ON -DROOMCAT_BUILD_BENCHMARKS=ON \
+  -DROOMCAT_WERROR="${ROOMCAT_WERROR:-OFF}"
 
 echo "[test] running the test suite ..."
 ctest --test-dir build --output-on-failure -j"$(nproc 2>/dev/null || echo 2)" --timeout 900
