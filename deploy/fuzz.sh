@@ -8,7 +8,8 @@
 #   targets: carmen_reader r2v_reader config_parser image_intake session_stream
 # Environment: CXX/CC (default clang++-14/clang-14 or clang++/clang),
 #   FUZZ_BUILD_DIR (default build-fuzz), FUZZ_JOBS (build parallelism, 2),
-#   FUZZ_SKIP_BUILD=1 to reuse a build.
+#   FUZZ_SKIP_BUILD=1 to reuse a build, ROOMCAT_SHARED_DATA (default
+#   ../shared/data beside the project root).
 # Work corpora live in FUZZ_BUILD_DIR/fuzz-corpus/<target>, seeded from the
 # checked-in tests/fuzz/corpus/<target> and, when ../shared/data is present, a
 # few real CARMEN logs and r2v plans (read in place, never copied into git).
@@ -35,8 +36,7 @@ if [ "${FUZZ_SKIP_BUILD:-0}" != 1 ]; then
   cmake --build "$build" -j"$jobs" --target $(printf 'roomcat_fuzz_%s ' "${targets[@]}")
 fi
 
-shared=../shared/data
-[ -d "$shared" ] || shared=/work/shared/data
+shared=${ROOMCAT_SHARED_DATA:-../shared/data}   # relative to the project root
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 failed=()

@@ -14,6 +14,9 @@ add_executable(laser_carmen_registration_eval
   ${CMAKE_CURRENT_LIST_DIR}/../eval/laser/carmen_registration_eval.cc)
 roomcat_target_defaults(laser_carmen_registration_eval)
 target_link_libraries(laser_carmen_registration_eval PRIVATE roomcat_core_laser roomcat_core_sensor)
+# Finds ../shared/data beside the project root (or $ROOMCAT_SHARED_DATA).
+target_compile_definitions(laser_carmen_registration_eval PRIVATE
+    ROOMCAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # LMVG node counts per category on a simulated dataset (needs core/sim).
 if(TARGET roomcat_core_sim)
@@ -22,4 +25,6 @@ if(TARGET roomcat_core_sim)
   roomcat_target_defaults(laser_lmvg_node_counts_eval)
   target_link_libraries(laser_lmvg_node_counts_eval PRIVATE roomcat_core_laser roomcat_core_sim
                         roomcat_core_sensor)
+  target_compile_definitions(laser_lmvg_node_counts_eval PRIVATE
+      ROOMCAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

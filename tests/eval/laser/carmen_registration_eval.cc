@@ -19,12 +19,15 @@
 // uses the ODOM line before each scan (a one-scan lag of the corrected pose).
 //
 // usage: laser_carmen_registration_eval [CARMEN_DIR] [--window N] [--svg DIR]
+// CARMEN_DIR defaults to $ROOMCAT_SHARED_DATA/carmen, or ../shared/data/carmen
+// beside the project root.
 // Prints a Markdown table (the one in tests/eval/RESULTS.md).
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -86,6 +89,13 @@ roomcat::laser::RegistrationOptions CarmenOptions() {
   return o;
 }
 
+// $ROOMCAT_SHARED_DATA, or ../shared/data beside the project root.
+std::filesystem::path SharedData() {
+  const char* env = std::getenv("ROOMCAT_SHARED_DATA");
+  if (env != nullptr && *env != '\0') return env;
+  return std::filesystem::path(ROOMCAT_SOURCE_DIR) / ".." / "shared" / "data";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -113,19 +123,10 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (dir.empty()) {
-    for (const char* c : {"../shared/data/carmen", "../../shared/data/carmen",
-                          "/work/shared/data/carmen"}) {
-      if (std::filesystem::exists(c)) {
-        dir = c;
-        break;
-      }
-    }
-  }
-  if (dir.empty() || !std::filesystem::exists(dir)) {
-    std::fprintf(
-        stderr,
-        "no CARMEN directory (../shared/data/carmen absent): nothing to do\n");
+  if (dir.empty()) dir = SharedData() / "carmen";
+  if (!std::filesystem::exists(dir)) {
+    std::fprintf(stderr, "no CARMEN directory (%s absent): nothing to do\n",
+                 dir.c_str());
     return 0;
   }
   if (odometry_mode != "synthetic" && odometry_mode != "odom-before" &&

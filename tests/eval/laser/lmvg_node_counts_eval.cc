@@ -5,10 +5,13 @@
 //
 // usage: laser_lmvg_node_counts_eval (--dataset DIR | --build DIR [--plans P])
 //            [--svg FILE] [--vocabulary-scans N]
-// --build makes the dr-like preset (seed 1, no images) into DIR first.
+// --build makes the dr-like preset (seed 1, no images) into DIR first; P
+// defaults to $ROOMCAT_SHARED_DATA/r2v/plans, or ../shared/data/r2v/plans
+// beside the project root.
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -88,11 +91,18 @@ std::string HistogramSvg(const std::map<std::string, std::vector<int>>& counts,
   return out.str();
 }
 
+// $ROOMCAT_SHARED_DATA, or ../shared/data beside the project root.
+std::filesystem::path SharedData() {
+  const char* env = std::getenv("ROOMCAT_SHARED_DATA");
+  if (env != nullptr && *env != '\0') return env;
+  return std::filesystem::path(ROOMCAT_SOURCE_DIR) / ".." / "shared" / "data";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::filesystem::path dataset_dir, build_dir,
-      plans = "/work/shared/data/r2v/plans", svg;
+      plans = SharedData() / "r2v" / "plans", svg;
   int vocabulary_scans = 1500;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
