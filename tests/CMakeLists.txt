@@ -38,6 +38,14 @@ if(ROOMCAT_BUILD_TESTS)
       add_subdirectory(${dir})
     endif()
   endforeach()
+
+  # Repository checks (issue 30), plain scripts: no absolute path of the
+  # developers' machine in tracked files (77: not a git checkout).
+  add_test(NAME repo_machine_paths
+           COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/check-paths.sh ${PROJECT_SOURCE_DIR})
+  set_tests_properties(repo_machine_paths PROPERTIES SKIP_RETURN_CODE 77)
+  add_test(NAME repo_machine_paths_self_test
+           COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/check-paths.sh --self-test)
 endif()
 
 if(ROOMCAT_BUILD_BENCHMARKS)
