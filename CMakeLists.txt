@@ -106,6 +106,43 @@ add_subdirectory(storage)
 add_subdirectory(server)
 add_subdirectory(client)
 
+# ---- install: cmake --install build [--prefix P] (default /usr/local) ----
+# P/bin/roomcatd, P/bin/roomcat, P/etc/roomcat/roomcatd.conf (the systemd
+# example config), P/lib/systemd/system/roomcatd.service and
+# P/share/doc/roomcat/README.md. The unit is written at install time with P's
+# paths in ExecStart and Documentation, so it runs what was installed whatever
+# --prefix says (deploy/systemd/roomcatd.service itself names /usr/local).
+include(GNUInstallDirs)
+install(TARGETS roomcatd roomcat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES deploy/systemd/roomcatd.conf DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/roomcat)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(CODE "set(_roomcat_unit_in [[${PROJECT_SOURCE_DIR}/deploy/systemd/roomcatd.service]])
+set(_roomcat_unit_out [[${PROJECT_BINARY_DIR}/install/roomcatd.service]])
+set(_roomcat_dirs [[${CMAKE_INSTALL_BINDIR};${CMAKE_INSTALL_SYSCONFDIR};${CMAKE_INSTALL_DOCDIR}]])")
+install(CODE [[
+  list(GET _roomcat_dirs 0 _bin)
+  list(GET _roomcat_dirs 1 _etc)
+  list(GET _roomcat_dirs 2 _doc)
+  file(READ "${_roomcat_unit_in}" _unit)
+  # The source unit's paths, replaced by this prefix's; a missing one means
+  # the unit changed and these lines must follow it.
+  foreach(_pair
+      "ExecStart=/usr/local/bin/roomcatd --config /etc/roomcat/roomcatd.conf|ExecStart=${CMAKE_INSTALL_PREFIX}/${_bin}/roomcatd --config ${CMAKE_INSTALL_PREFIX}/${_etc}/roomcat/roomcatd.conf"
+      "Documentation=file:///usr/local/share/doc/roomcat/README.md|Documentation=file://${CMAKE_INSTALL_PREFIX}/${_doc}/README.md")
+    string(REPLACE "|" ";" _pair "${_pair}")
+    list(GET _pair 0 _from)
+    list(GET _pair 1 _to)
+    string(FIND "${_unit}" "${_from}" _at)
+    if(_at EQUAL -1)
+      message(FATAL_ERROR "roomcatd.service no longer has '${_from}': update the install rule")
+    endif()
+    string(REPLACE "${_from}" "${_to}" _unit "${_unit}")
+  endforeach()
+  file(WRITE "${_roomcat_unit_out}" "${_unit}")
+  file(INSTALL DESTINATION "${CMAKE_INSTALL_PREFIX}/lib/systemd/system" TYPE FILE
+       PERMISSIONS OWNER_READ OWNER_WRITE GROUP_READ WORLD_READ FILES "${_roomcat_unit_out}")
+]])
+
 if(ROOMCAT_BUILD_TESTS OR ROOMCAT_BUILD_BENCHMARKS)
   enable_testing()
   add_subdirectory(tests)

@@ -39,13 +39,16 @@ if(ROOMCAT_BUILD_TESTS)
     endif()
   endforeach()
 
-  # Repository checks (issue 30), plain scripts: no absolute path of the
-  # developers' machine in tracked files (77: not a git checkout).
+  # Repository and packaging checks (issue 30), plain scripts: no absolute
+  # path of the developers' machine in tracked files (77: not a git checkout),
+  # and cmake --install into a temporary prefix gives a runnable roomcatd.
   add_test(NAME repo_machine_paths
            COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/check-paths.sh ${PROJECT_SOURCE_DIR})
   set_tests_properties(repo_machine_paths PROPERTIES SKIP_RETURN_CODE 77)
   add_test(NAME repo_machine_paths_self_test
            COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/check-paths.sh --self-test)
+  add_test(NAME install_prefix
+           COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/check-install.sh ${PROJECT_BINARY_DIR})
 endif()
 
 if(ROOMCAT_BUILD_BENCHMARKS)
