@@ -10,6 +10,7 @@ add_library(roomcat_storage
   migrations.cc
   schema.cc
   sqlite.cc
+  store_lock.cc
   training_store.cc
 )
 roomcat_target_defaults(roomcat_storage)

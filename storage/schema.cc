@@ -1,7 +1,48 @@
 #include "storage/schema.h"
 
+#include <sqlite3.h>
+
+#include "core/common/logging.h"
+#include "storage/sha256.h"
+
 namespace roomcat::storage {
 namespace {
+
+void Sha256SqlFunction(sqlite3_context* ctx, int, sqlite3_value** argv) {
+  const void* b = sqlite3_value_blob(argv[0]);
+  const int n = sqlite3_value_bytes(argv[0]);
+  const std::string hex =
+      Sha256Hex(std::string_view(static_cast<const char*>(b), b ? static_cast<std::size_t>(n) : 0));
+  sqlite3_result_text(ctx, hex.c_str(), static_cast<int>(hex.size()), SQLITE_TRANSIENT);
+}
+
+// roomcat_sha256(blob): lower-case hex, the same as Sha256Hex.
+Status RegisterSha256Function(Database& db) {
+  const int rc = sqlite3_create_function_v2(db.raw(), "roomcat_sha256", 1,
+                                            SQLITE_UTF8 | SQLITE_DETERMINISTIC, nullptr,
+                                            &Sha256SqlFunction, nullptr, nullptr, nullptr);
+  return rc == SQLITE_OK ? Status::Ok()
+                         : SqliteError(rc, "register roomcat_sha256", db.ErrorMessage());
+}
+
+// The messages of PRAGMA quick_check / integrity_check ("ok" alone when sound).
+Result<std::vector<std::string>> RunCheck(Database& db, const std::string& pragma) {
+  RC_ASSIGN_OR_RETURN(auto stmt, db.Prepare(pragma));
+  std::vector<std::string> out;
+  for (;;) {
+    RC_ASSIGN_OR_RETURN(const bool row, stmt->Step());
+    if (!row) break;
+    out.push_back(stmt->ColumnText(0));
+  }
+  if (out.size() == 1 && out[0] == "ok") out.clear();
+  return out;
+}
+
+std::string Joined(const std::vector<std::string>& lines) {
+  std::string m;
+  for (const auto& l : lines) m += (m.empty() ? "" : "; ") + l;
+  return m;
+}
 
 constexpr Migration kMigrations[] = {
     {1, "dictionaries, training sessions and parts, affinity cache", R"sql(
@@ -57,18 +98,83 @@ CREATE TABLE upstream_forwarded(
   forwarded_unix_ms INTEGER NOT NULL
 ) WITHOUT ROWID;
 )sql"},
+    // roomcat_sha256() is registered by OpenRoomcatDatabase; the rows stored
+    // before this step get theirs here (trusting them as they are now).
+    {5, "training sessions carry the sha256 of their recorded bytes", R"sql(
+ALTER TABLE training_sessions ADD COLUMN recorded_sha256 TEXT NOT NULL DEFAULT '';
+UPDATE training_sessions SET recorded_sha256 = roomcat_sha256(recorded);
+)sql"},
 };
 
 }  // namespace
 
 std::span<const Migration> RoomcatMigrations() { return kMigrations; }
-int RoomcatCompatibleVersion() { return 1; }
+// 5: code older than schema 5 would store sessions without a sha256, which
+// this code then refuses to learn from.
+int RoomcatCompatibleVersion() { return 5; }
 
 Result<std::unique_ptr<Database>> OpenRoomcatDatabase(const std::filesystem::path& path,
                                                        const DatabaseOptions& options) {
   RC_ASSIGN_OR_RETURN(auto db, Database::Open(path, options));
+  RC_RETURN_IF_ERROR(RegisterSha256Function(*db));
   RC_RETURN_IF_ERROR(Migrate(*db, kAppId, RoomcatMigrations(), RoomcatCompatibleVersion()));
   return db;
+}
+
+Status QuickCheckStore(Database& db, int max_errors) {
+  auto problems = RunCheck(db, "PRAGMA quick_check(" + std::to_string(max_errors) + ")");
+  if (!problems.ok()) return problems.status().WithContext("quick_check of " + db.path().string());
+  if (!problems->empty()) {
+    return DataLossError("store " + db.path().string() + " is corrupt (quick_check: " +
+                         Joined(*problems) + "): restore it from a backup (roomcatd --check-store " +
+                         "lists what is damaged)");
+  }
+  return Status::Ok();
+}
+
+Result<std::vector<std::string>> CheckStore(Database& db) {
+  std::vector<std::string> problems;
+  auto integrity = RunCheck(db, "PRAGMA integrity_check");
+  if (!integrity.ok()) {
+    problems.push_back("integrity_check: " + integrity.status().ToString());
+    return problems;  // the tables below cannot be trusted to read
+  }
+  for (const auto& line : *integrity) problems.push_back("integrity_check: " + line);
+  {
+    RC_ASSIGN_OR_RETURN(auto stmt,
+                        db.Prepare("SELECT version, content, content_sha256 FROM dictionaries "
+                                   "ORDER BY id"));
+    for (;;) {
+      auto row = stmt->Step();
+      if (!row.ok()) {
+        problems.push_back("dictionaries: " + row.status().ToString());
+        break;
+      }
+      if (!*row) break;
+      if (Sha256Hex(stmt->ColumnBlob(1)) != stmt->ColumnText(2)) {
+        problems.push_back("dictionary " + stmt->ColumnText(0) +
+                           ": content does not match its sha256");
+      }
+    }
+  }
+  {
+    RC_ASSIGN_OR_RETURN(auto stmt,
+                        db.Prepare("SELECT robot_id, session_id, recorded, recorded_sha256 "
+                                   "FROM training_sessions ORDER BY received_unix_ms, session_id"));
+    for (;;) {
+      auto row = stmt->Step();
+      if (!row.ok()) {
+        problems.push_back("training_sessions: " + row.status().ToString());
+        break;
+      }
+      if (!*row) break;
+      if (Sha256Hex(stmt->ColumnBlob(2)) != stmt->ColumnText(3)) {
+        problems.push_back("training session '" + stmt->ColumnText(1) + "' of robot '" +
+                           stmt->ColumnText(0) + "': recorded bytes do not match their sha256");
+      }
+    }
+  }
+  return problems;
 }
 
 }  // namespace roomcat::storage

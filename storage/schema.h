@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <memory>
 #include <span>
+#include <string>
+#include <vector>
 
 #include "storage/migrations.h"
 #include "storage/sqlite.h"
@@ -22,6 +24,15 @@ int RoomcatCompatibleVersion();
 // schema; refuses databases newer than this build or not roomcat's.
 Result<std::unique_ptr<Database>> OpenRoomcatDatabase(const std::filesystem::path& path,
                                                        const DatabaseOptions& options = {});
+
+// A bounded check at start (SPEC §12): PRAGMA quick_check, stopping after
+// `max_errors` findings. DATA_LOSS naming them when the store is corrupt.
+Status QuickCheckStore(Database& db, int max_errors = 10);
+
+// `roomcatd --check-store`: the full PRAGMA integrity_check, then every
+// dictionary's and training session's sha256. One line per problem found;
+// empty when the store is sound.
+Result<std::vector<std::string>> CheckStore(Database& db);
 
 }  // namespace roomcat::storage
 

@@ -1,7 +1,22 @@
 #include "storage/training_store.h"
 
+#include "core/common/logging.h"
+#include "storage/sha256.h"
+
 namespace roomcat::storage {
 namespace {
+
+// A recorded session whose bytes no longer match the sha256 stored with them
+// is never learned from nor forwarded: skipped, with a warning naming it.
+bool RecordedIntact(const std::string& robot_id, const std::string& session_id,
+                    const std::string& recorded, const std::string& sha256) {
+  if (Sha256Hex(recorded) == sha256) return true;
+  Logger("storage")->warn(
+      "training session '{}' of robot '{}' does not match its stored sha256: skipped "
+      "(corrupt; roomcatd --check-store lists every damaged row)",
+      session_id, robot_id);
+  return false;
+}
 
 class SqliteTrainingStore final : public TrainingStore {
  public:
@@ -29,8 +44,8 @@ class SqliteTrainingStore final : public TrainingStore {
     {
       RC_ASSIGN_OR_RETURN(auto ins, db_->Prepare(
                                         "INSERT INTO training_sessions(session_id, robot_id, "
-                                        "category, flat_id, received_unix_ms, info, recorded) "
-                                        "VALUES(?, ?, ?, ?, ?, ?, ?)"));
+                                        "category, flat_id, received_unix_ms, info, recorded, "
+                                        "recorded_sha256) VALUES(?, ?, ?, ?, ?, ?, ?, ?)"));
       RC_RETURN_IF_ERROR(ins->BindText(1, info.session_id()));
       RC_RETURN_IF_ERROR(ins->BindText(2, info.robot_id()));
       RC_RETURN_IF_ERROR(ins->BindText(3, info.category()));
@@ -38,6 +53,7 @@ class SqliteTrainingStore final : public TrainingStore {
       RC_RETURN_IF_ERROR(ins->BindInt(5, info.received_unix_ms()));
       RC_RETURN_IF_ERROR(ins->BindBlob(6, info.SerializeAsString()));
       RC_RETURN_IF_ERROR(ins->BindBlob(7, recorded));
+      RC_RETURN_IF_ERROR(ins->BindText(8, Sha256Hex(recorded)));
       RC_RETURN_IF_ERROR(ins->Run());
     }
     for (const TrainingPart& p : parts) {
@@ -74,7 +90,8 @@ class SqliteTrainingStore final : public TrainingStore {
   Result<std::vector<std::pair<std::string, std::string>>> LoadUnforwarded(int limit) override {
     std::lock_guard<std::mutex> lock(db_->operation_mutex());
     RC_ASSIGN_OR_RETURN(auto stmt, db_->Prepare(
-                                       "SELECT s.session_id, s.recorded FROM training_sessions s "
+                                       "SELECT s.session_id, s.recorded, s.robot_id, s.recorded_sha256 "
+                                       "FROM training_sessions s "
                                        "LEFT JOIN upstream_forwarded f USING(session_id) "
                                        "WHERE f.session_id IS NULL AND length(s.recorded) > 0 "
                                        "ORDER BY s.received_unix_ms, s.session_id LIMIT ?"));
@@ -83,7 +100,12 @@ class SqliteTrainingStore final : public TrainingStore {
     for (;;) {
       RC_ASSIGN_OR_RETURN(const bool row, stmt->Step());
       if (!row) break;
-      out.emplace_back(stmt->ColumnText(0), stmt->ColumnBlob(1));
+      std::string recorded = stmt->ColumnBlob(1);
+      if (!RecordedIntact(stmt->ColumnText(2), stmt->ColumnText(0), recorded,
+                          stmt->ColumnText(3))) {
+        continue;
+      }
+      out.emplace_back(stmt->ColumnText(0), std::move(recorded));
     }
     return out;
   }
@@ -112,14 +134,20 @@ class SqliteTrainingStore final : public TrainingStore {
   Result<std::vector<std::string>> LoadRecordedSessions() override {
     std::lock_guard<std::mutex> lock(db_->operation_mutex());
     RC_ASSIGN_OR_RETURN(auto stmt, db_->Prepare(
-                                       "SELECT recorded FROM training_sessions WHERE "
+                                       "SELECT recorded, robot_id, session_id, recorded_sha256 "
+                                       "FROM training_sessions WHERE "
                                        "length(recorded) > 0 ORDER BY received_unix_ms, "
                                        "session_id"));
     std::vector<std::string> out;
     for (;;) {
       RC_ASSIGN_OR_RETURN(const bool row, stmt->Step());
       if (!row) break;
-      out.push_back(stmt->ColumnBlob(0));
+      std::string recorded = stmt->ColumnBlob(0);
+      if (!RecordedIntact(stmt->ColumnText(1), stmt->ColumnText(2), recorded,
+                          stmt->ColumnText(3))) {
+        continue;
+      }
+      out.push_back(std::move(recorded));
     }
     return out;
   }

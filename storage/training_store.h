@@ -43,12 +43,14 @@ class TrainingStore {
   virtual Status PutSession(const v1::TrainingSessionInfo& info,
                             const std::vector<TrainingPart>& parts,
                             const std::string& recorded = {}) = 0;
-  // The recorded sessions, oldest first (empty blobs are skipped).
+  // The recorded sessions, oldest first (empty blobs are skipped, and so is,
+  // with a warning naming it, one whose bytes fail their stored sha256).
   virtual Result<std::vector<std::string>> LoadRecordedSessions() = 0;
   virtual Result<std::vector<v1::TrainingSessionInfo>> ListSessions() = 0;
 
   // Fleet follow mode: recorded sessions not yet forwarded upstream, oldest
-  // first, at most `limit`, as (session id, serialized RecordedSession).
+  // first, at most `limit`, as (session id, serialized RecordedSession);
+  // sessions failing their sha256 are skipped with a warning.
   virtual Result<std::vector<std::pair<std::string, std::string>>> LoadUnforwarded(int limit) = 0;
   // Marks a session forwarded (idempotent; NOT_FOUND for an unknown one).
   virtual Status MarkForwarded(const std::string& session_id, std::int64_t unix_ms) = 0;

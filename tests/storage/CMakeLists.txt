@@ -1,3 +1,3 @@
 roomcat_add_test(roomcat_storage_test
-  SOURCES sqlite_test.cc stores_test.cc
+  SOURCES integrity_test.cc sqlite_test.cc stores_test.cc
   DEPS roomcat_storage)
