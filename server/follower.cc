@@ -205,14 +205,15 @@ void Follower::ForwardLoop() {
 Result<int> Follower::ForwardPending() {
   RC_ASSIGN_OR_RETURN(auto pending, training_->LoadUnforwarded(kForwardBatch));
   int done = 0;
-  for (const auto& [session_id, bytes] : pending) {
+  for (const auto& [robot_id, session_id, bytes] : pending) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (stopping_) break;
     }
     v1::RecordedSession recorded;
     if (!recorded.ParseFromString(bytes)) {
-      return DataLossError("stored training session '" + session_id + "' is corrupt");
+      return DataLossError("stored training session '" + session_id + "' of robot '" + robot_id +
+                           "' is corrupt");
     }
     auto r = upstream_->UploadSession(recorded);
     // Already there (a restart between upload and mark): that is forwarded.
@@ -224,7 +225,7 @@ Result<int> Follower::ForwardPending() {
     } else if (!r.ok() && r.status().code() != StatusCode::kAlreadyExists) {
       return r.status().WithContext("session " + session_id);
     }
-    RC_RETURN_IF_ERROR(training_->MarkForwarded(session_id, NowUnixMs()));
+    RC_RETURN_IF_ERROR(training_->MarkForwarded(robot_id, session_id, NowUnixMs()));
     ++done;
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.forwarded;

@@ -306,10 +306,16 @@ grpc::ServerWriteReactor<v1::RetrainProgress>* Retrainer::NewReactor(
         }
       }
       sessions.reserve(blobs.size());
+      // Session ids are unique per robot: the trainer (and the dictionary's
+      // list of what it learned) sees "robot/session". Dictionaries trained
+      // before that list bare ids, unique then; both count as learned.
+      std::vector<std::string> bare_ids;
       for (const std::string& b : blobs) {
         v1::RecordedSession r;
         if (!r.ParseFromString(b)) return DataLossError("a stored training session is corrupt");
         RC_ASSIGN_OR_RETURN(sensor::RoomSession s, sensor::FromProto(r));
+        bare_ids.push_back(s.session_id);
+        s.session_id = s.robot_id + "/" + s.session_id;
         sessions.push_back(std::move(s));
       }
       for (const auto& s : sessions) {
@@ -334,7 +340,9 @@ grpc::ServerWriteReactor<v1::RetrainProgress>* Retrainer::NewReactor(
       if (current != nullptr) {
         const auto& seen = current->training_sessions;
         std::erase_if(rooms, [&](const categorize::TrainingRoom& r) {
-          return std::binary_search(seen.begin(), seen.end(), r.session->session_id);
+          const std::string& bare = bare_ids[static_cast<std::size_t>(r.session - sessions.data())];
+          return std::binary_search(seen.begin(), seen.end(), r.session->session_id) ||
+                 std::binary_search(seen.begin(), seen.end(), bare);
         });
         if (rooms.empty()) {
           return FailedPreconditionError(
@@ -347,6 +355,8 @@ grpc::ServerWriteReactor<v1::RetrainProgress>* Retrainer::NewReactor(
         return FailedPreconditionError("no stored training session is in the requested categories");
       }
       auto report_progress = [&](std::string_view stage, double f) {
+        // The trainer's own "done" is not the run's end: "store" follows.
+        if (stage == "done") return;
         progress(std::string(stage), 0.05 + 0.9 * f);
       };
       categorize::TrainingReport report;

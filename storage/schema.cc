@@ -104,14 +104,66 @@ CREATE TABLE upstream_forwarded(
 ALTER TABLE training_sessions ADD COLUMN recorded_sha256 TEXT NOT NULL DEFAULT '';
 UPDATE training_sessions SET recorded_sha256 = roomcat_sha256(recorded);
 )sql"},
+    // Session ids are unique per robot (session.proto), not globally: the
+    // tables that name a session are rebuilt keyed by (robot_id, session_id).
+    // Children go first, so dropping the old parent cascades to nothing.
+    {6, "training sessions are keyed by (robot_id, session_id)", R"sql(
+CREATE TABLE training_sessions_v6(
+  robot_id TEXT NOT NULL,
+  session_id TEXT NOT NULL,
+  category TEXT NOT NULL,
+  flat_id TEXT NOT NULL DEFAULT '',
+  received_unix_ms INTEGER NOT NULL,
+  info BLOB NOT NULL,       -- roomcat.v1.TrainingSessionInfo
+  recorded BLOB NOT NULL DEFAULT x'',
+  recorded_sha256 TEXT NOT NULL DEFAULT '',
+  PRIMARY KEY (robot_id, session_id)
+);
+INSERT INTO training_sessions_v6(robot_id, session_id, category, flat_id, received_unix_ms,
+                                 info, recorded, recorded_sha256)
+  SELECT robot_id, session_id, category, flat_id, received_unix_ms, info, recorded,
+         recorded_sha256 FROM training_sessions;
+CREATE TABLE training_parts_v6(
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  robot_id TEXT NOT NULL,
+  session_id TEXT NOT NULL,
+  modality TEXT NOT NULL CHECK (modality IN ('laser', 'vision')),
+  category TEXT NOT NULL,
+  part BLOB NOT NULL,       -- roomcat.v1.Lmvg or a float feature vector
+  FOREIGN KEY (robot_id, session_id) REFERENCES training_sessions_v6(robot_id, session_id)
+    ON DELETE CASCADE
+);
+INSERT INTO training_parts_v6(id, robot_id, session_id, modality, category, part)
+  SELECT p.id, s.robot_id, p.session_id, p.modality, p.category, p.part
+  FROM training_parts p JOIN training_sessions s USING(session_id);
+CREATE TABLE upstream_forwarded_v6(
+  robot_id TEXT NOT NULL,
+  session_id TEXT NOT NULL,
+  forwarded_unix_ms INTEGER NOT NULL,
+  PRIMARY KEY (robot_id, session_id),
+  FOREIGN KEY (robot_id, session_id) REFERENCES training_sessions_v6(robot_id, session_id)
+    ON DELETE CASCADE
+) WITHOUT ROWID;
+INSERT INTO upstream_forwarded_v6(robot_id, session_id, forwarded_unix_ms)
+  SELECT s.robot_id, f.session_id, f.forwarded_unix_ms
+  FROM upstream_forwarded f JOIN training_sessions s USING(session_id);
+DROP TABLE upstream_forwarded;
+DROP TABLE training_parts;
+DROP TABLE training_sessions;
+ALTER TABLE training_sessions_v6 RENAME TO training_sessions;
+ALTER TABLE training_parts_v6 RENAME TO training_parts;
+ALTER TABLE upstream_forwarded_v6 RENAME TO upstream_forwarded;
+CREATE INDEX training_parts_by_session ON training_parts(robot_id, session_id);
+)sql"},
 };
 
 }  // namespace
 
 std::span<const Migration> RoomcatMigrations() { return kMigrations; }
-// 5: code older than schema 5 would store sessions without a sha256, which
-// this code then refuses to learn from.
-int RoomcatCompatibleVersion() { return 5; }
+// 6: code older than schema 5 would store sessions without a sha256, which
+// this code then refuses to learn from; older than 6 looks sessions up by
+// session id alone.
+int RoomcatCompatibleVersion() { return 6; }
 
 Result<std::unique_ptr<Database>> OpenRoomcatDatabase(const std::filesystem::path& path,
                                                        const DatabaseOptions& options) {

@@ -32,13 +32,14 @@ class SqliteTrainingStore final : public TrainingStore {
     std::lock_guard<std::mutex> lock(db_->operation_mutex());
     RC_ASSIGN_OR_RETURN(Transaction tx, db_->BeginImmediate());
     {
-      RC_ASSIGN_OR_RETURN(auto exists,
-                          db_->Prepare("SELECT 1 FROM training_sessions WHERE session_id=?"));
-      RC_RETURN_IF_ERROR(exists->BindText(1, info.session_id()));
+      RC_ASSIGN_OR_RETURN(auto exists, db_->Prepare("SELECT 1 FROM training_sessions WHERE "
+                                                    "robot_id=? AND session_id=?"));
+      RC_RETURN_IF_ERROR(exists->BindText(1, info.robot_id()));
+      RC_RETURN_IF_ERROR(exists->BindText(2, info.session_id()));
       RC_ASSIGN_OR_RETURN(const bool row, exists->Step());
       if (row) {
-        return AlreadyExistsError("training session '" + info.session_id() +
-                                  "' is already stored");
+        return AlreadyExistsError("training session '" + info.session_id() + "' of robot '" +
+                                  info.robot_id() + "' is already stored");
       }
     }
     {
@@ -58,12 +59,13 @@ class SqliteTrainingStore final : public TrainingStore {
     }
     for (const TrainingPart& p : parts) {
       RC_ASSIGN_OR_RETURN(auto ins, db_->Prepare(
-                                        "INSERT INTO training_parts(session_id, modality, "
-                                        "category, part) VALUES(?, ?, ?, ?)"));
-      RC_RETURN_IF_ERROR(ins->BindText(1, info.session_id()));
-      RC_RETURN_IF_ERROR(ins->BindText(2, ModalityName(p.modality)));
-      RC_RETURN_IF_ERROR(ins->BindText(3, info.category()));
-      RC_RETURN_IF_ERROR(ins->BindBlob(4, p.payload));
+                                        "INSERT INTO training_parts(robot_id, session_id, "
+                                        "modality, category, part) VALUES(?, ?, ?, ?, ?)"));
+      RC_RETURN_IF_ERROR(ins->BindText(1, info.robot_id()));
+      RC_RETURN_IF_ERROR(ins->BindText(2, info.session_id()));
+      RC_RETURN_IF_ERROR(ins->BindText(3, ModalityName(p.modality)));
+      RC_RETURN_IF_ERROR(ins->BindText(4, info.category()));
+      RC_RETURN_IF_ERROR(ins->BindBlob(5, p.payload));
       RC_RETURN_IF_ERROR(ins->Run());
     }
     return tx.Commit();
@@ -73,7 +75,7 @@ class SqliteTrainingStore final : public TrainingStore {
     std::lock_guard<std::mutex> lock(db_->operation_mutex());
     RC_ASSIGN_OR_RETURN(auto stmt, db_->Prepare(
                                        "SELECT info FROM training_sessions "
-                                       "ORDER BY received_unix_ms, session_id"));
+                                       "ORDER BY received_unix_ms, robot_id, session_id"));
     std::vector<v1::TrainingSessionInfo> out;
     for (;;) {
       RC_ASSIGN_OR_RETURN(const bool row, stmt->Step());
@@ -87,16 +89,17 @@ class SqliteTrainingStore final : public TrainingStore {
     return out;
   }
 
-  Result<std::vector<std::pair<std::string, std::string>>> LoadUnforwarded(int limit) override {
+  Result<std::vector<UnforwardedSession>> LoadUnforwarded(int limit) override {
     std::lock_guard<std::mutex> lock(db_->operation_mutex());
     RC_ASSIGN_OR_RETURN(auto stmt, db_->Prepare(
                                        "SELECT s.session_id, s.recorded, s.robot_id, s.recorded_sha256 "
                                        "FROM training_sessions s "
-                                       "LEFT JOIN upstream_forwarded f USING(session_id) "
+                                       "LEFT JOIN upstream_forwarded f USING(robot_id, session_id) "
                                        "WHERE f.session_id IS NULL AND length(s.recorded) > 0 "
-                                       "ORDER BY s.received_unix_ms, s.session_id LIMIT ?"));
+                                       "ORDER BY s.received_unix_ms, s.robot_id, s.session_id "
+                                       "LIMIT ?"));
     RC_RETURN_IF_ERROR(stmt->BindInt(1, limit));
-    std::vector<std::pair<std::string, std::string>> out;
+    std::vector<UnforwardedSession> out;
     for (;;) {
       RC_ASSIGN_OR_RETURN(const bool row, stmt->Step());
       if (!row) break;
@@ -105,27 +108,35 @@ class SqliteTrainingStore final : public TrainingStore {
                           stmt->ColumnText(3))) {
         continue;
       }
-      out.emplace_back(stmt->ColumnText(0), std::move(recorded));
+      out.push_back({.robot_id = stmt->ColumnText(2),
+                     .session_id = stmt->ColumnText(0),
+                     .recorded = std::move(recorded)});
     }
     return out;
   }
 
-  Status MarkForwarded(const std::string& session_id, std::int64_t unix_ms) override {
+  Status MarkForwarded(const std::string& robot_id, const std::string& session_id,
+                       std::int64_t unix_ms) override {
     std::lock_guard<std::mutex> lock(db_->operation_mutex());
     RC_ASSIGN_OR_RETURN(Transaction tx, db_->BeginImmediate());
     {
-      RC_ASSIGN_OR_RETURN(auto exists,
-                          db_->Prepare("SELECT 1 FROM training_sessions WHERE session_id=?"));
-      RC_RETURN_IF_ERROR(exists->BindText(1, session_id));
+      RC_ASSIGN_OR_RETURN(auto exists, db_->Prepare("SELECT 1 FROM training_sessions WHERE "
+                                                    "robot_id=? AND session_id=?"));
+      RC_RETURN_IF_ERROR(exists->BindText(1, robot_id));
+      RC_RETURN_IF_ERROR(exists->BindText(2, session_id));
       RC_ASSIGN_OR_RETURN(const bool row, exists->Step());
-      if (!row) return NotFoundError("no training session '" + session_id + "'");
+      if (!row) {
+        return NotFoundError("no training session '" + session_id + "' of robot '" + robot_id +
+                             "'");
+      }
     }
     {
       RC_ASSIGN_OR_RETURN(auto ins, db_->Prepare(
-                                        "INSERT OR IGNORE INTO upstream_forwarded(session_id, "
-                                        "forwarded_unix_ms) VALUES(?, ?)"));
-      RC_RETURN_IF_ERROR(ins->BindText(1, session_id));
-      RC_RETURN_IF_ERROR(ins->BindInt(2, unix_ms));
+                                        "INSERT OR IGNORE INTO upstream_forwarded(robot_id, "
+                                        "session_id, forwarded_unix_ms) VALUES(?, ?, ?)"));
+      RC_RETURN_IF_ERROR(ins->BindText(1, robot_id));
+      RC_RETURN_IF_ERROR(ins->BindText(2, session_id));
+      RC_RETURN_IF_ERROR(ins->BindInt(3, unix_ms));
       RC_RETURN_IF_ERROR(ins->Run());
     }
     return tx.Commit();
@@ -137,7 +148,7 @@ class SqliteTrainingStore final : public TrainingStore {
                                        "SELECT recorded, robot_id, session_id, recorded_sha256 "
                                        "FROM training_sessions WHERE "
                                        "length(recorded) > 0 ORDER BY received_unix_ms, "
-                                       "session_id"));
+                                       "robot_id, session_id"));
     std::vector<std::string> out;
     for (;;) {
       RC_ASSIGN_OR_RETURN(const bool row, stmt->Step());
@@ -155,9 +166,10 @@ class SqliteTrainingStore final : public TrainingStore {
   Result<std::vector<StoredPart>> LoadParts(Modality modality) override {
     std::lock_guard<std::mutex> lock(db_->operation_mutex());
     RC_ASSIGN_OR_RETURN(auto stmt, db_->Prepare(
-                                       "SELECT p.id, p.session_id, p.category, s.flat_id, p.part "
-                                       "FROM training_parts p JOIN training_sessions s "
-                                       "USING(session_id) WHERE p.modality=? ORDER BY p.id"));
+                                       "SELECT p.id, p.session_id, p.category, s.flat_id, p.part, "
+                                       "p.robot_id FROM training_parts p JOIN training_sessions s "
+                                       "USING(robot_id, session_id) WHERE p.modality=? "
+                                       "ORDER BY p.id"));
     RC_RETURN_IF_ERROR(stmt->BindText(1, ModalityName(modality)));
     std::vector<StoredPart> out;
     for (;;) {
@@ -170,6 +182,7 @@ class SqliteTrainingStore final : public TrainingStore {
       p.flat_id = stmt->ColumnText(3);
       p.part.modality = modality;
       p.part.payload = stmt->ColumnBlob(4);
+      p.robot_id = stmt->ColumnText(5);
       out.push_back(std::move(p));
     }
     return out;

@@ -27,18 +27,28 @@ struct TrainingPart {
 
 struct StoredPart {
   std::int64_t id = 0;
+  std::string robot_id;
   std::string session_id;
   std::string category;
   std::string flat_id;
   TrainingPart part;
 };
 
+// A recorded session a follower has not forwarded upstream yet.
+struct UnforwardedSession {
+  std::string robot_id;
+  std::string session_id;
+  std::string recorded;  // serialized roomcat.v1.RecordedSession
+};
+
+// Session ids are unique per robot (SPEC §12): a session is named by
+// (robot_id, session_id) everywhere in the store.
 class TrainingStore {
  public:
   virtual ~TrainingStore() = default;
 
-  // ALREADY_EXISTS when the session id is taken; INVALID_ARGUMENT for an
-  // empty session id or category. `recorded` is the serialized
+  // ALREADY_EXISTS when the robot already stored this session id;
+  // INVALID_ARGUMENT for an empty session id or category. `recorded` is the serialized
   // roomcat.v1.RecordedSession (kept so retraining can relearn everything).
   virtual Status PutSession(const v1::TrainingSessionInfo& info,
                             const std::vector<TrainingPart>& parts,
@@ -49,11 +59,12 @@ class TrainingStore {
   virtual Result<std::vector<v1::TrainingSessionInfo>> ListSessions() = 0;
 
   // Fleet follow mode: recorded sessions not yet forwarded upstream, oldest
-  // first, at most `limit`, as (session id, serialized RecordedSession);
-  // sessions failing their sha256 are skipped with a warning.
-  virtual Result<std::vector<std::pair<std::string, std::string>>> LoadUnforwarded(int limit) = 0;
+  // first, at most `limit`; sessions failing their sha256 are skipped with a
+  // warning.
+  virtual Result<std::vector<UnforwardedSession>> LoadUnforwarded(int limit) = 0;
   // Marks a session forwarded (idempotent; NOT_FOUND for an unknown one).
-  virtual Status MarkForwarded(const std::string& session_id, std::int64_t unix_ms) = 0;
+  virtual Status MarkForwarded(const std::string& robot_id, const std::string& session_id,
+                               std::int64_t unix_ms) = 0;
   // Parts of one modality, in insertion order.
   virtual Result<std::vector<StoredPart>> LoadParts(Modality modality) = 0;
   virtual Result<std::int64_t> CountParts(Modality modality) = 0;

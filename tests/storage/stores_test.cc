@@ -196,6 +196,65 @@ TEST(TrainingStoreTest, ADuplicateSessionIsRefusedAndTheOriginalKept) {
   EXPECT_EQ((*parts)[0].category, "kitchen");
 }
 
+TEST(TrainingStoreTest, SessionIdsAreUniquePerRobotNotGlobally) {
+  TempDir dir;
+  Store s(dir / "r.db");
+  v1::TrainingSessionInfo info;
+  info.set_session_id("sec-4");
+  info.set_category("kitchen");
+  info.set_robot_id("robot-a");
+  ASSERT_TRUE(s.training->PutSession(info, {{Modality::kLaser, "a"}}, "recorded-a").ok());
+  info.set_robot_id("robot-b");
+  ASSERT_TRUE(s.training->PutSession(info, {{Modality::kLaser, "b"}}, "recorded-b").ok())
+      << "another robot's sec-4 is another session";
+  const Status dup = s.training->PutSession(info, {}, "recorded-b2");
+  EXPECT_EQ(dup.code(), StatusCode::kAlreadyExists);
+  EXPECT_NE(dup.message().find("robot-b"), std::string::npos) << dup.ToString();
+  EXPECT_EQ(s.training->ListSessions()->size(), 2u);
+  auto parts = s.training->LoadParts(Modality::kLaser);
+  ASSERT_EQ(parts->size(), 2u);
+  EXPECT_EQ((*parts)[1].robot_id, "robot-b");
+  // Forwarding is per (robot, session) too.
+  ASSERT_TRUE(s.training->MarkForwarded("robot-a", "sec-4", 1).ok());
+  auto pending = s.training->LoadUnforwarded(10);
+  ASSERT_EQ(pending->size(), 1u);
+  EXPECT_EQ((*pending)[0].robot_id, "robot-b");
+  EXPECT_EQ(s.training->MarkForwarded("robot-c", "sec-4", 1).code(), StatusCode::kNotFound);
+}
+
+TEST(TrainingStoreTest, TheMigrationToPerRobotIdsKeepsSessionsPartsAndForwardMarks) {
+  TempDir dir;
+  {
+    auto db = Database::Open(dir / "r.db");
+    ASSERT_TRUE(db.ok());
+    // Schema 5 (roomcat_sha256 is only needed by step 5 over existing rows).
+    ASSERT_TRUE(Migrate(**db, kAppId, RoomcatMigrations().first(4), 1).ok());
+    ASSERT_TRUE((*db)->Execute(
+                         "INSERT INTO training_sessions(session_id, robot_id, category, "
+                         "received_unix_ms, info, recorded) VALUES "
+                         "('s1', 'robot-a', 'kitchen', 1, x'', CAST('one' AS BLOB)), "
+                         "('s2', 'robot-a', 'kitchen', 2, x'', CAST('two' AS BLOB));"
+                         "INSERT INTO training_parts(session_id, modality, category, part) "
+                         "VALUES ('s1', 'laser', 'kitchen', x'01');"
+                         "INSERT INTO upstream_forwarded(session_id, forwarded_unix_ms) "
+                         "VALUES ('s1', 5);")
+                    .ok());
+  }
+  Store s(dir / "r.db");
+  EXPECT_EQ(ReadSchemaInfo(*s.db, kAppId)->version, static_cast<int>(RoomcatMigrations().size()));
+  EXPECT_EQ(s.training->ListSessions()->size(), 2u);
+  auto parts = s.training->LoadParts(Modality::kLaser);
+  ASSERT_EQ(parts->size(), 1u);
+  EXPECT_EQ((*parts)[0].robot_id, "robot-a");
+  auto pending = s.training->LoadUnforwarded(10);
+  ASSERT_EQ(pending->size(), 1u) << "s1 stays forwarded";
+  EXPECT_EQ((*pending)[0].session_id, "s2");
+  EXPECT_EQ((*pending)[0].recorded, "two") << "its sha256 was computed at migration";
+  auto fk = s.db->Prepare("PRAGMA foreign_key_check");
+  ASSERT_TRUE(fk.ok());
+  EXPECT_FALSE(*(*fk)->Step()) << "no dangling reference after the rebuild";
+}
+
 TEST(TrainingStoreTest, SessionsNeedIdAndCategory) {
   TempDir dir;
   Store s(dir / "r.db");
@@ -219,11 +278,11 @@ TEST(TrainingStoreTest, ForwardingIsRememberedAcrossRestartsAndUnknownSessionsAr
     auto pending = s.training->LoadUnforwarded(2);
     ASSERT_TRUE(pending.ok()) << pending.status().ToString();
     ASSERT_EQ(pending->size(), 2u);  // the limit holds, oldest first
-    EXPECT_EQ((*pending)[0].first, "s1");
-    EXPECT_EQ((*pending)[0].second, "recorded-s1");
-    ASSERT_TRUE(s.training->MarkForwarded("s1", 1000).ok());
-    ASSERT_TRUE(s.training->MarkForwarded("s1", 2000).ok());  // idempotent
-    const Status unknown = s.training->MarkForwarded("nope", 1000);
+    EXPECT_EQ((*pending)[0].session_id, "s1");
+    EXPECT_EQ((*pending)[0].recorded, "recorded-s1");
+    ASSERT_TRUE(s.training->MarkForwarded("", "s1", 1000).ok());
+    ASSERT_TRUE(s.training->MarkForwarded("", "s1", 2000).ok());  // idempotent
+    const Status unknown = s.training->MarkForwarded("", "nope", 1000);
     EXPECT_EQ(unknown.code(), StatusCode::kNotFound);
     EXPECT_NE(unknown.message().find("nope"), std::string::npos);
   }
@@ -231,8 +290,8 @@ TEST(TrainingStoreTest, ForwardingIsRememberedAcrossRestartsAndUnknownSessionsAr
   auto pending = reopened.training->LoadUnforwarded(10);
   ASSERT_TRUE(pending.ok());
   ASSERT_EQ(pending->size(), 2u);
-  EXPECT_EQ((*pending)[0].first, "s2");
-  EXPECT_EQ((*pending)[1].first, "s3");
+  EXPECT_EQ((*pending)[0].session_id, "s2");
+  EXPECT_EQ((*pending)[1].session_id, "s3");
   EXPECT_EQ(reopened.training->ListSessions()->size(), 3u);  // nothing else changed
 }
 
