@@ -1,6 +1,7 @@
 #include "server/auth.h"
 
 #include <algorithm>
+#include <set>
 
 namespace roomcat::server {
 namespace {
@@ -30,9 +31,26 @@ Status Caller::MaySpeakFor(std::string_view robot, std::string_view what) const 
                                "' but the call's token belongs to robot '" + robot_id + "'");
 }
 
+Status Caller::MayAdminister(std::string_view rpc) const {
+  if (!authenticated || role == Role::kOperator) return Status::Ok();
+  return Status(StatusCode::kPermissionDenied,
+                std::string(rpc) + " needs an operator token; the call's token belongs to " +
+                    (role == Role::kRelay ? "relay" : "robot") + " '" + robot_id + "'");
+}
+
+Status Caller::MayExport() const {
+  if (!authenticated || role != Role::kRobot) return Status::Ok();
+  return MayAdminister("ExportDictionary");
+}
+
 Authenticator::Authenticator(const v1::AuthOptions& auth) {
-  for (const auto& [robot, token] : auth.robot_tokens()) robot_by_token_[token] = robot;
-  relays_.insert(auth.relay_robots().begin(), auth.relay_robots().end());
+  const std::set<std::string> relays(auth.relay_robots().begin(), auth.relay_robots().end());
+  for (const auto& [robot, token] : auth.robot_tokens()) {
+    holder_by_token_[token] = {robot, relays.contains(robot) ? Role::kRelay : Role::kRobot};
+  }
+  for (const auto& [name, token] : auth.operator_tokens()) {
+    holder_by_token_[token] = {name, Role::kOperator};
+  }
 }
 
 Result<Caller> Authenticator::Authenticate(const grpc::ServerContextBase& ctx) const {
@@ -50,12 +68,15 @@ Result<Caller> Authenticator::Authenticate(const grpc::ServerContextBase& ctx) c
   }
   const std::string_view token = header.substr(kBearer.size());
   // Scan every token (no early exit) so timing does not reveal a match.
-  const std::string* robot = nullptr;
-  for (const auto& [known, id] : robot_by_token_) {
-    if (ConstantTimeEquals(known, token)) robot = &id;
+  const Holder* holder = nullptr;
+  for (const auto& [known, h] : holder_by_token_) {
+    if (ConstantTimeEquals(known, token)) holder = &h;
   }
-  if (robot == nullptr) return UnauthenticatedError("unknown robot token");
-  return Caller{.robot_id = *robot, .authenticated = true, .relay = relays_.contains(*robot)};
+  if (holder == nullptr) return UnauthenticatedError("unknown token");
+  return Caller{.robot_id = holder->name,
+                .authenticated = true,
+                .relay = holder->role != Role::kRobot,
+                .role = holder->role};
 }
 
 }  // namespace roomcat::server

@@ -128,6 +128,87 @@ void ApplyDefaults(v1::ServerOptions* o) {
   if (!g->has_laser_balance_std_penalty()) g->set_laser_balance_std_penalty(0);
 }
 
+Status ValidateAuthOptions(const v1::AuthOptions& auth) {
+  // A shared token could not tell its holders apart (sessions are checked
+  // against the token's robot, roles against its entry).
+  std::map<std::string, std::string> holder_of_token;
+  auto add = [&](std::string_view field, const auto& tokens) -> Status {
+    for (const auto& [name, token] : tokens) {
+      const std::string holder = std::string(field) + "['" + name + "']";
+      if (token.empty()) return InvalidArgumentError("auth." + holder + " is empty");
+      if (token == kRedacted) {
+        return InvalidArgumentError("auth." + holder + " is " + kRedacted +
+                                    " (copied from --print-config): give the real token");
+      }
+      auto [it, fresh] = holder_of_token.emplace(token, holder);
+      if (!fresh) {
+        return InvalidArgumentError("auth: " + it->second + " and " + holder +
+                                    " share a token; give each its own");
+      }
+    }
+    return Status::Ok();
+  };
+  RC_RETURN_IF_ERROR(add("robot_tokens", auth.robot_tokens()));
+  RC_RETURN_IF_ERROR(add("operator_tokens", auth.operator_tokens()));
+  for (const std::string& relay : auth.relay_robots()) {
+    if (!auth.robot_tokens().contains(relay)) {
+      return InvalidArgumentError("auth.relay_robots: '" + relay +
+                                  "' has no entry in auth.robot_tokens");
+    }
+  }
+  return Status::Ok();
+}
+
+Result<v1::AuthOptions> EffectiveAuthOptions(const v1::AuthOptions& auth) {
+  v1::AuthOptions out = auth;
+  out.clear_tokens_file();
+  if (auth.tokens_file().empty()) {
+    RC_RETURN_IF_ERROR(ValidateAuthOptions(out));
+    return out;
+  }
+  std::ifstream in(auth.tokens_file(), std::ios::binary);
+  if (!in) return NotFoundError("cannot read auth.tokens_file " + auth.tokens_file());
+  std::ostringstream text;
+  text << in.rdbuf();
+  v1::AuthOptions file;
+  pb::TextFormat::Parser parser;
+  // Never echo the file's lines: they hold secrets.
+  class Quiet : public pb::io::ErrorCollector {
+   public:
+    void AddError(int line, pb::io::ColumnNumber, const std::string&) override {
+      if (first_line < 0) first_line = line + 1;
+    }
+    int first_line = -1;
+  } errors;
+  parser.RecordErrorsTo(&errors);
+  if (!parser.ParseFromString(text.str(), &file)) {
+    return InvalidArgumentError("auth.tokens_file " + auth.tokens_file() +
+                                " is not an AuthOptions in text format (line " +
+                                std::to_string(errors.first_line) + ")");
+  }
+  if (!file.tokens_file().empty()) {
+    return InvalidArgumentError("auth.tokens_file " + auth.tokens_file() +
+                                " names another tokens_file; it may hold tokens only");
+  }
+  for (const auto& [name, token] : file.robot_tokens()) {
+    if (out.robot_tokens().contains(name)) {
+      return InvalidArgumentError("auth.robot_tokens['" + name + "'] is in the config and in " +
+                                  auth.tokens_file());
+    }
+    (*out.mutable_robot_tokens())[name] = token;
+  }
+  for (const auto& [name, token] : file.operator_tokens()) {
+    if (out.operator_tokens().contains(name)) {
+      return InvalidArgumentError("auth.operator_tokens['" + name +
+                                  "'] is in the config and in " + auth.tokens_file());
+    }
+    (*out.mutable_operator_tokens())[name] = token;
+  }
+  for (const std::string& relay : file.relay_robots()) out.add_relay_robots(relay);
+  RC_RETURN_IF_ERROR(ValidateAuthOptions(out).WithContext(auth.tokens_file()));
+  return out;
+}
+
 Status ValidateServerOptions(const v1::ServerOptions& o) {
   if (o.listen_address().empty() || o.listen_address().find(':') == std::string::npos) {
     return InvalidArgumentError("listen_address must be host:port, got '" +
@@ -137,23 +218,7 @@ Status ValidateServerOptions(const v1::ServerOptions& o) {
   if (o.tls().cert_path().empty() != o.tls().key_path().empty()) {
     return InvalidArgumentError("tls.cert_path and tls.key_path must be set together");
   }
-  std::map<std::string, std::string> robot_of_token;
-  for (const auto& [robot, token] : o.auth().robot_tokens()) {
-    if (token.empty()) return InvalidArgumentError("auth.robot_tokens['" + robot + "'] is empty");
-    // A shared token could not tell the robots apart (sessions are checked
-    // against the token's robot).
-    auto [it, fresh] = robot_of_token.emplace(token, robot);
-    if (!fresh) {
-      return InvalidArgumentError("auth.robot_tokens: robots '" + it->second + "' and '" + robot +
-                                  "' share a token; give each robot its own");
-    }
-  }
-  for (const std::string& relay : o.auth().relay_robots()) {
-    if (!o.auth().robot_tokens().contains(relay)) {
-      return InvalidArgumentError("auth.relay_robots: '" + relay +
-                                  "' has no entry in auth.robot_tokens");
-    }
-  }
+  RC_RETURN_IF_ERROR(ValidateAuthOptions(o.auth()));
   if (o.upstream_address() == o.listen_address()) {
     return InvalidArgumentError("upstream_address is this server's own listen_address");
   }
@@ -266,8 +331,16 @@ categorize::TrainerOptions TrainerOptionsFrom(const v1::ServerOptions& o) {
 }
 
 std::string ServerOptionsToText(const v1::ServerOptions& options) {
+  v1::ServerOptions shown = options;
+  // Names and roles show; secrets never do.
+  // (mutable_* only where set, so an absent section stays absent.)
+  if (shown.has_auth()) {
+    for (auto& [name, token] : *shown.mutable_auth()->mutable_robot_tokens()) token = kRedacted;
+    for (auto& [name, token] : *shown.mutable_auth()->mutable_operator_tokens()) token = kRedacted;
+  }
+  if (!shown.upstream().token().empty()) shown.mutable_upstream()->set_token(kRedacted);
   std::string out;
-  pb::TextFormat::PrintToString(options, &out);
+  pb::TextFormat::PrintToString(shown, &out);
   return out;
 }
 

@@ -38,8 +38,19 @@ categorize::RuntimeOptions RuntimeOptionsFrom(const v1::ServerOptions& options);
 // retrain of this server, incremental or from scratch, uses.
 categorize::TrainerOptions TrainerOptionsFrom(const v1::ServerOptions& options);
 
-// `options` in protobuf text format (for `roomcatd --print-config`).
+// `options` in protobuf text format (for `roomcatd --print-config`), every
+// token (auth's and upstream's) replaced by kRedacted.
+inline constexpr char kRedacted[] = "<redacted>";
 std::string ServerOptionsToText(const v1::ServerOptions& options);
+
+// No empty or shared tokens across robot_tokens and operator_tokens; every
+// relay has a robot token.
+Status ValidateAuthOptions(const v1::AuthOptions& auth);
+
+// `auth` with auth.tokens_file read and merged in (tokens_file cleared),
+// validated. NOT_FOUND when the file cannot be read; INVALID_ARGUMENT, never
+// quoting the file, when it is malformed, repeats a name or shares a token.
+Result<v1::AuthOptions> EffectiveAuthOptions(const v1::AuthOptions& auth);
 
 }  // namespace roomcat::server
 

@@ -51,6 +51,11 @@ grpc::ServerUnaryReactor* RoomCategorizerService::Categorize(grpc::CallbackServe
                                                              v1::Categorization* response) {
   auto caller = context_->Auth()->Authenticate(*ctx);
   if (!caller.ok()) return FinishUnary(ctx, ToGrpcStatus(caller.status()));
+  if (request->session().start().robot_id().empty()) {
+    // As for Session and UploadSession: bad input, before any permission.
+    return FinishUnary(ctx, grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                                         "session.start.robot_id is empty"));
+  }
   auto active = context_->Registry()->Active();
   if (!active) {
     return FinishUnary(ctx, grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
@@ -109,6 +114,9 @@ grpc::ServerWriteReactor<v1::RetrainProgress>* RoomCategorizerService::Retrain(
     grpc::CallbackServerContext* ctx, const v1::RetrainRequest* request) {
   auto caller = context_->Auth()->Authenticate(*ctx);
   if (!caller.ok()) return new RejectedWriteReactor<v1::RetrainProgress>(ToGrpcStatus(caller.status()));
+  if (const Status s = caller->MayAdminister("Retrain"); !s.ok()) {
+    return new RejectedWriteReactor<v1::RetrainProgress>(ToGrpcStatus(s));
+  }
   if (context_->Following() != nullptr) {
     // A follower's versions come from upstream; one trained here would be
     // replaced by the upstream's next activation.
@@ -155,6 +163,9 @@ grpc::ServerWriteReactor<v1::DictionaryChunk>* RoomCategorizerService::ExportDic
     grpc::CallbackServerContext* ctx, const v1::ExportDictionaryRequest* request) {
   auto caller = context_->Auth()->Authenticate(*ctx);
   if (!caller.ok()) return new RejectedWriteReactor<v1::DictionaryChunk>(ToGrpcStatus(caller.status()));
+  if (const Status s = caller->MayExport(); !s.ok()) {
+    return new RejectedWriteReactor<v1::DictionaryChunk>(ToGrpcStatus(s));
+  }
   return NewExportReactor(context_->Registry(), *request, context_->Options().export_chunk_bytes());
 }
 
@@ -162,6 +173,9 @@ grpc::ServerReadReactor<v1::DictionaryChunk>* RoomCategorizerService::ImportDict
     grpc::CallbackServerContext* ctx, v1::DictionaryInfo* response) {
   auto caller = context_->Auth()->Authenticate(*ctx);
   if (!caller.ok()) return new RejectedReadReactor<v1::DictionaryChunk>(ToGrpcStatus(caller.status()));
+  if (const Status s = caller->MayAdminister("ImportDictionary"); !s.ok()) {
+    return new RejectedReadReactor<v1::DictionaryChunk>(ToGrpcStatus(s));
+  }
   return NewImportReactor(context_->Registry(), response,
                           context_->Options().max_dictionary_bytes());
 }
@@ -171,6 +185,9 @@ grpc::ServerUnaryReactor* RoomCategorizerService::ActivateDictionary(
     v1::DictionaryInfo* response) {
   auto caller = context_->Auth()->Authenticate(*ctx);
   if (!caller.ok()) return FinishUnary(ctx, ToGrpcStatus(caller.status()));
+  if (const Status s = caller->MayAdminister("ActivateDictionary"); !s.ok()) {
+    return FinishUnary(ctx, ToGrpcStatus(s));
+  }
   if (request->version().empty()) {
     return FinishUnary(ctx, grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
                                          "ActivateDictionary needs a version"));
