@@ -1,6 +1,7 @@
 // roomcatd: the roomcat categorization server.
 //
 //   roomcatd [--config FILE] [--listen HOST:PORT] [--db PATH] [--print-config]
+//            [--check-store]
 //
 // Prints "roomcatd listening on HOST:PORT" on stdout once serving (with the
 // chosen port when the address asks for port 0). SIGINT / SIGTERM shut down
@@ -18,15 +19,50 @@
 #include "core/common/logging.h"
 #include "server/config.h"
 #include "server/server.h"
+#include "storage/schema.h"
+#include "storage/store_lock.h"
 
 namespace {
 
 constexpr char kUsage[] =
     "usage: roomcatd [--config FILE] [--listen HOST:PORT] [--db PATH] [--print-config]\n"
+    "                [--check-store]\n"
     "  --config FILE    roomcat.v1.ServerOptions in protobuf text format\n"
     "  --listen ADDR    overrides listen_address (port 0 = pick a free port)\n"
     "  --db PATH        overrides database_path\n"
-    "  --print-config   print the effective configuration and exit\n";
+    "  --print-config   print the effective configuration and exit\n"
+    "  --check-store    full integrity_check and every dictionary's and session's\n"
+    "                   sha256, then exit: 0 sound, 2 damaged or unusable, 1 could\n"
+    "                   not check (e.g. a running roomcatd holds the store)\n";
+
+// `roomcatd --check-store`: one line per problem on stderr.
+int CheckStore(const std::string& path) {
+  auto lock = roomcat::storage::StoreLock::Acquire(path);
+  if (!lock.ok()) {
+    std::cerr << "roomcatd: cannot check: " << lock.status().ToString() << "\n";
+    return 1;
+  }
+  auto db = roomcat::storage::OpenRoomcatDatabase(path);
+  if (!db.ok()) {
+    std::cerr << "roomcatd: store " << path << " cannot be used: " << db.status().ToString()
+              << "\n";
+    return roomcat::server::StartFailureExitCode(db.status());
+  }
+  auto problems = roomcat::storage::CheckStore(**db);
+  if (!problems.ok()) {
+    std::cerr << "roomcatd: cannot check store " << path << ": "
+              << problems.status().ToString() << "\n";
+    return roomcat::server::StartFailureExitCode(problems.status());
+  }
+  for (const auto& p : *problems) std::cerr << "roomcatd: " << path << ": " << p << "\n";
+  if (!problems->empty()) {
+    std::cerr << "roomcatd: store " << path << " is damaged (" << problems->size()
+              << " problems)\n";
+    return 2;
+  }
+  std::cout << "store " << path << " is sound\n";
+  return 0;
+}
 
 }  // namespace
 
@@ -34,6 +70,7 @@ int main(int argc, char** argv) {
   using roomcat::Logger;
   std::string config_path, listen, db;
   bool print_config = false;
+  bool check_store = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto value = [&](const char* flag) -> std::string {
@@ -51,6 +88,8 @@ int main(int argc, char** argv) {
       db = value("--db");
     } else if (arg == "--print-config") {
       print_config = true;
+    } else if (arg == "--check-store") {
+      check_store = true;
     } else if (arg == "-h" || arg == "--help") {
       std::cout << kUsage;
       return 0;
@@ -77,6 +116,7 @@ int main(int argc, char** argv) {
     std::cout << roomcat::server::ServerOptionsToText(*options);
     return 0;
   }
+  if (check_store) return CheckStore(options->database_path());
 
   // Block the shutdown signals in every thread; one thread waits for them.
   sigset_t signals;

@@ -10,6 +10,7 @@
 #include "core/common/logging.h"
 #include "server/config.h"
 #include "storage/schema.h"
+#include "storage/store_lock.h"
 
 namespace roomcat::server {
 namespace {
@@ -49,6 +50,7 @@ int StartFailureExitCode(const Status& status) {
     case StatusCode::kInvalidArgument:
     case StatusCode::kNotFound:
     case StatusCode::kFailedPrecondition:
+    case StatusCode::kDataLoss:  // a corrupt store stays corrupt across restarts
       return 2;
     default:
       return 1;
@@ -59,7 +61,10 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
   auto log = Logger("server");
   std::unique_ptr<RoomcatServer> self(new RoomcatServer(options));
 
+  // Before the database is opened: a second server must not even migrate it.
+  RC_ASSIGN_OR_RETURN(self->store_lock_, storage::StoreLock::Acquire(options.database_path()));
   RC_ASSIGN_OR_RETURN(self->db_, storage::OpenRoomcatDatabase(options.database_path()));
+  RC_RETURN_IF_ERROR(storage::QuickCheckStore(*self->db_));
   self->dictionaries_ = storage::NewSqliteDictionaryStore(self->db_.get());
   self->training_ = storage::NewSqliteTrainingStore(self->db_.get());
 
@@ -80,9 +85,11 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
   log->info("store {} open (active dictionary: {})", options.database_path(),
             self->registry_->ActiveVersion().empty() ? "none" : self->registry_->ActiveVersion());
 
-  self->auth_ = std::make_unique<Authenticator>(options.auth());
+  RC_ASSIGN_OR_RETURN(const v1::AuthOptions auth, EffectiveAuthOptions(options.auth()));
+  self->auth_ = std::make_unique<Authenticator>(auth);
   if (self->auth_->enabled()) {
-    log->info("robot tokens required ({} robots)", options.auth().robot_tokens_size());
+    log->info("tokens required ({} robots, {} relays, {} operators)", auth.robot_tokens_size(),
+              auth.relay_robots_size(), auth.operator_tokens_size());
   }
   self->service_ = std::make_unique<RoomCategorizerService>(self.get());
   // Made before the server starts: handlers read follower_ (a follower

@@ -22,6 +22,7 @@
 #include "server/service_impl.h"
 #include "storage/dictionary_store.h"
 #include "storage/sqlite.h"
+#include "storage/store_lock.h"
 #include "storage/training_store.h"
 
 namespace roomcat::server {
@@ -35,8 +36,10 @@ inline constexpr char kHealthServiceName[] = "roomcat.v1.RoomCategorizer";
 // cannot help until the operator changes the config or the data (a bad or
 // missing file, a database newer than the build, an active dictionary the
 // config cannot use, e.g. laser.temperature on without a learned τ), so that
-// systemd's RestartPreventExitStatus=2 does not loop; 1 otherwise (the port
-// is taken, the database is locked, ...), which a restart may clear.
+// systemd's RestartPreventExitStatus=2 does not loop; this includes a store
+// another roomcatd holds, a corrupt store (DATA_LOSS: failed quick_check, a
+// dictionary whose bytes fail their sha256, a file that is not a database);
+// 1 otherwise (the port is taken, SQLite busy, ...), which a restart may clear.
 int StartFailureExitCode(const Status& status);
 
 class RoomcatServer : public ServiceContext {
@@ -84,6 +87,8 @@ class RoomcatServer : public ServiceContext {
   explicit RoomcatServer(const v1::ServerOptions& options);
 
   const v1::ServerOptions options_;
+  // Declared before db_ so it is released only after the database closed.
+  std::unique_ptr<storage::StoreLock> store_lock_;
   std::unique_ptr<storage::Database> db_;
   std::unique_ptr<storage::DictionaryStore> dictionaries_;
   std::unique_ptr<storage::TrainingStore> training_;
