@@ -82,7 +82,8 @@ class ImportReactor : public grpc::ServerReadReactor<v1::DictionaryChunk> {
       return;
     }
     if (const Status s = Accept(); !s.ok()) {
-      Finish(ToGrpcStatus(s));
+      // Nothing is stored before the last chunk; say so with every refusal.
+      Finish(ToGrpcStatus(Status(s.code(), s.message() + ": import refused, nothing was stored")));
       return;
     }
     StartRead(&chunk_);

@@ -49,9 +49,16 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
   void OnReadDone(bool ok) override {
     if (!ok) {  // the client half-closed (normal after `end`) or went away
       std::lock_guard<std::mutex> lock(mutex_);
-      if (!ended_) {
+      half_closed_ = true;
+      if (!dictionary_) {
+        FinishLocked(ToGrpcStatus(FailedPreconditionError(
+            "the session stream ended without a `start`: the first message of a session "
+            "must be `start`")));
+      } else if (!ended_) {
         FinishLocked(ToGrpcStatus(
             InvalidArgumentError("the session stream ended without an `end` message")));
+      } else {
+        PumpLocked();  // the final answer may be out already: finish OK now
       }
       return;
     }
@@ -121,14 +128,21 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
     if (start.robot_id().empty()) return InvalidArgumentError("start.robot_id is empty");
     RC_RETURN_IF_ERROR(caller_.MaySpeakFor(start.robot_id(), "the session"));
     auto active = registry_->Active();
+    if (!start.dictionary_version().empty() &&
+        (!active || start.dictionary_version() != active->info.version())) {
+      // Pinned to another version: say whether it exists at all.
+      const std::string active_version = active ? active->info.version() : "none";
+      if (auto info = registry_->store()->GetInfo(start.dictionary_version()); !info.ok()) {
+        if (info.status().code() != StatusCode::kNotFound) return info.status();
+        return NotFoundError("dictionary " + start.dictionary_version() +
+                             " does not exist (the active one is " + active_version + ")");
+      }
+      return FailedPreconditionError("dictionary " + start.dictionary_version() +
+                                     " is not the active one (" + active_version +
+                                     "); activate it first");
+    }
     if (!active) {
       return FailedPreconditionError("no dictionary is active: train or import one and activate it");
-    }
-    if (!start.dictionary_version().empty() &&
-        start.dictionary_version() != active->info.version()) {
-      return FailedPreconditionError("dictionary " + start.dictionary_version() +
-                                     " is not the active one (" + active->info.version() +
-                                     "); activate it first");
     }
     dictionary_ = active;
     votes_.emplace(dictionary_->runtime->num_categories());
@@ -179,7 +193,9 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
     if (!odom.ok()) return odom.status().WithContext(where);
     RC_RETURN_IF_ERROR(sensor::ValidateOdometry(*odom).WithContext(where));
     if (!session_.odometry.empty() && odom->stamp < session_.odometry.back().stamp) {
-      return InvalidArgumentError(where + ": stamp goes backwards");
+      return InvalidArgumentError(where + ": stamp " + std::to_string(odom->stamp) +
+                                  " is before the previous odometry's " +
+                                  std::to_string(session_.odometry.back().stamp));
     }
     RC_RETURN_IF_ERROR(AddBytesLocked(64));
     session_.odometry.push_back(std::move(*odom));
@@ -373,7 +389,9 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
   void PumpLocked() {
     if (finished_ || writing_) return;
     if (outbox_.empty()) {
-      if (final_sent_) FinishLocked(grpc::Status::OK);
+      // OK only once the client has half-closed too: until then a message
+      // after `end` can still arrive, and it is refused, whatever the timing.
+      if (final_sent_ && half_closed_) FinishLocked(grpc::Status::OK);
       return;
     }
     writing_ = true;
@@ -414,6 +432,7 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
   int outstanding_ = 0;
   bool ended_ = false;
   bool final_sent_ = false;
+  bool half_closed_ = false;  // the client's reads are done
   bool writing_ = false;
   bool finished_ = false;
   bool cancelled_ = false;

@@ -104,6 +104,8 @@ TEST(DictionaryRpcTest, MalformedImportStreamsAreRefused) {
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(s.error_message().find("offset 20, expected 10"), std::string::npos)
       << s.error_message();
+  EXPECT_NE(s.error_message().find("nothing was stored"), std::string::npos)
+      << s.error_message();
 
   // Cut off before the last chunk.
   s = send({first});

@@ -301,6 +301,16 @@ v1::SessionRequest End() {
   return r;
 }
 
+// An odometry message at `seconds`, at the origin.
+v1::SessionRequest Odometry(double seconds) {
+  v1::SessionRequest r;
+  auto* stamp = r.mutable_odometry()->mutable_header()->mutable_stamp();
+  stamp->set_sec(static_cast<int64_t>(seconds));
+  stamp->set_nanosec(static_cast<uint32_t>((seconds - static_cast<int>(seconds)) * 1e9));
+  r.mutable_odometry()->mutable_pose();
+  return r;
+}
+
 TEST_F(SessionTest, BadInputGetsASpecificStatusAndMessage) {
   TempDir db;
   auto server = ServerWithDictionary(db);
@@ -335,25 +345,21 @@ TEST_F(SessionTest, BadInputGetsASpecificStatusAndMessage) {
       {"ranges vs angles", {Start(), short_scan}, grpc::StatusCode::INVALID_ARGUMENT, "scan 0"},
       {"NaN angle", {Start(), nan_angle}, grpc::StatusCode::INVALID_ARGUMENT, "scan 0"},
       {"stamps backwards", {Start(), late, early}, grpc::StatusCode::INVALID_ARGUMENT, "before"},
-      {"after end", {Start(), End(), Scan(room, 0)}, grpc::StatusCode::OK, "after"},
+      {"after end", {Start(), End(), Scan(room, 0)}, grpc::StatusCode::INVALID_ARGUMENT,
+       "after the session's `end`"},
+      {"no messages", {}, grpc::StatusCode::FAILED_PRECONDITION, "without a `start`"},
+      {"odometry backwards", {Start(), Odometry(5.0), Odometry(4.5)},
+       grpc::StatusCode::INVALID_ARGUMENT, "stamp 4.5"},
       {"oversized image", {Start(), huge}, grpc::StatusCode::RESOURCE_EXHAUSTED,
        "max_image_bytes"},
       {"corrupt image", {Start(), corrupt, End()}, grpc::StatusCode::INVALID_ARGUMENT, "image b"},
-      {"unknown version", {Start("v99")}, grpc::StatusCode::FAILED_PRECONDITION, "v99"},
+      {"unknown version", {Start("v99")}, grpc::StatusCode::NOT_FOUND,
+       "dictionary v99 does not exist"},
       {"empty message", {Start(), empty}, grpc::StatusCode::INVALID_ARGUMENT, "empty"},
       {"no end", {Start(), Scan(room, 0)}, grpc::StatusCode::INVALID_ARGUMENT, "without an `end`"},
   };
   for (const Case& c : cases) {
     const grpc::Status s = RawSession(*server, c.messages);
-    if (c.code == grpc::StatusCode::OK) {
-      // A message after `end` is refused unless the final answer (for an
-      // empty session, immediate) already closed the stream; never ignored
-      // into a hang.
-      EXPECT_TRUE(s.ok() || (s.error_code() == grpc::StatusCode::INVALID_ARGUMENT &&
-                             s.error_message().find(c.message) != std::string::npos))
-          << c.name << ": " << s.error_message();
-      continue;
-    }
     EXPECT_EQ(s.error_code(), c.code) << c.name << ": " << s.error_message();
     EXPECT_NE(s.error_message().find(c.message), std::string::npos)
         << c.name << ": " << s.error_message();
@@ -502,6 +508,59 @@ TEST_F(SessionTest, IncrementalRetrainLearnsOnlyNewSessionsOnTopOfTheActiveVersi
             std::string::npos)
       << scratch->message();
   EXPECT_EQ(c.GetDictionary(scratch->new_version())->parent_version(), "v2");
+}
+
+TEST_F(SessionTest, AFromScratchRetrainSkipsAStoredSessionWhoseBytesChanged) {
+  TempDir db;
+  auto server = ServerWithDictionary(db);
+  client::RoomcatClient c(server->InProcessChannel(), {.deadline_s = 300});
+  for (const auto& room : *rooms_) {
+    ASSERT_TRUE(c.UploadSession(sensor::ToProto(room.session)).ok());
+  }
+  // 16 bytes flipped in the middle of one stored session, behind the
+  // server's back (a disk or a hand gone wrong).
+  std::string damaged;
+  {
+    auto database = storage::OpenRoomcatDatabase(db / "roomcat.db");
+    ASSERT_TRUE(database.ok());
+    auto read = (*database)->Prepare(
+        "SELECT session_id, recorded FROM training_sessions ORDER BY session_id LIMIT 1");
+    ASSERT_TRUE(read.ok() && *(*read)->Step());
+    damaged = (*read)->ColumnText(0);
+    std::string bytes = (*read)->ColumnBlob(1);
+    read->reset();
+    ASSERT_GT(bytes.size(), 100u);
+    for (std::size_t i = bytes.size() / 2; i < bytes.size() / 2 + 16; ++i) bytes[i] ^= 0x5a;
+    auto write =
+        (*database)->Prepare("UPDATE training_sessions SET recorded=? WHERE session_id=?");
+    ASSERT_TRUE(write.ok());
+    ASSERT_TRUE((*write)->BindBlob(1, bytes).ok());
+    ASSERT_TRUE((*write)->BindText(2, damaged).ok());
+    ASSERT_TRUE((*write)->Run().ok());
+  }
+  // The stages are the ones training.proto documents for RetrainProgress.
+  const std::set<std::string> documented = {
+      "load",        "vocabulary",       "lmvg",         "laser dictionary",
+      "laser temperature", "laser recall balance", "vision parts", "vision dictionary", "store"};
+  std::vector<std::string> stages;
+  v1::RetrainRequest request;
+  request.set_from_scratch(true);
+  auto done = c.Retrain(request, [&](const v1::RetrainProgress& p) { stages.push_back(p.stage()); });
+  ASSERT_TRUE(done.ok()) << done.status().ToString();
+  EXPECT_NE(done->message().find("trained on " + std::to_string(rooms_->size() - 1) + " sessions"),
+            std::string::npos)
+      << "session " << damaged << " must not be learned: " << done->message();
+  ASSERT_FALSE(stages.empty());
+  EXPECT_EQ(stages.front(), "load");
+  EXPECT_EQ(stages.back(), "store");
+  for (const auto& stage : stages) EXPECT_TRUE(documented.contains(stage)) << stage;
+  // The damaged row is kept as it is (for --check-store and the operator).
+  auto database = storage::OpenRoomcatDatabase(db / "roomcat.db");
+  ASSERT_TRUE(database.ok());
+  auto problems = storage::CheckStore(**database);
+  ASSERT_TRUE(problems.ok());
+  ASSERT_EQ(problems->size(), 1u);
+  EXPECT_NE((*problems)[0].find(damaged), std::string::npos) << (*problems)[0];
 }
 
 TEST_F(SessionTest, RetrainWithNothingStoredIsAFailedPrecondition) {
