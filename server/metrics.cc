@@ -3,6 +3,7 @@
 #include <chrono>
 #include <exception>
 
+#include <grpcpp/server_context.h>
 #include <prometheus/collectable.h>
 #include <prometheus/counter.h>
 #include <prometheus/exposer.h>
@@ -45,21 +46,34 @@ class MetricsInterceptor : public grpc::experimental::Interceptor {
  public:
   MetricsInterceptor(grpc::experimental::ServerRpcInfo* info, ServerMetrics* metrics)
       : method_(info->method() ? info->method() : "unknown"),
+        context_(info->server_context()),
         metrics_(metrics),
         start_(Clock::now()) {}
 
   void Intercept(grpc::experimental::InterceptorBatchMethods* methods) override {
     using grpc::experimental::InterceptionHookPoints;
     if (methods->QueryInterceptionHookPoint(InterceptionHookPoints::PRE_SEND_STATUS)) {
-      const grpc::Status status = methods->GetSendStatus();
-      metrics_->ObserveRpc(method_, status.error_code(),
+      metrics_->ObserveRpc(method_, Outcome(methods->GetSendStatus().error_code()),
                            std::chrono::duration<double>(Clock::now() - start_).count());
     }
     methods->Proceed();
   }
 
  private:
+  // What the caller got. A call whose deadline passed or that its client
+  // cancelled ends on the client's side; the status a handler sends after
+  // that (often "stream ended early": its reads failed) never reaches
+  // anyone, so the call counts as DEADLINE_EXCEEDED or CANCELLED.
+  int Outcome(grpc::StatusCode sent) const {
+    if (context_ == nullptr || !context_->IsCancelled()) return sent;
+    if (sent == grpc::StatusCode::DEADLINE_EXCEEDED) return sent;
+    return std::chrono::system_clock::now() >= context_->deadline()
+               ? grpc::StatusCode::DEADLINE_EXCEEDED
+               : grpc::StatusCode::CANCELLED;
+  }
+
   const std::string method_;
+  grpc::ServerContextBase* const context_;
   ServerMetrics* const metrics_;
   const Clock::time_point start_;
 };

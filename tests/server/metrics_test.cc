@@ -6,12 +6,14 @@
 #include <unistd.h>
 
 #include <regex>
+#include <thread>
 
 #include <gtest/gtest.h>
 
 #include "client/roomcat_client.h"
 #include "server/config.h"
 #include "server/server.h"
+#include "tests/server/server_testing.h"
 #include "tests/testing/temp_dir.h"
 
 namespace roomcat::server {
@@ -86,6 +88,71 @@ TEST(MetricsTest, CallsAreCountedByMethodAndCodeAndGaugesAreSampled) {
   EXPECT_EQ(Value(text, "roomcat_compute_queue_depth"), 0) << text;
   // No dictionary is active: no version series at all.
   EXPECT_EQ(text.find("roomcat_dictionary_info{"), std::string::npos) << text;
+}
+
+// Scrapes until `series` has a value (the status of a call that ended on
+// the client's side is counted once the server's handler finishes it).
+double AwaitValue(int port, const std::string& series) {
+  for (int i = 0; i < 200; ++i) {
+    const double v = Value(Scrape(port), series);
+    if (v >= 0) return v;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return -1;
+}
+
+// A Session that keeps sending scans, without `end`, until the call is over.
+void SendUntilTheCallEnds(RoomcatServer& server, grpc::ClientContext* ctx,
+                          bool cancel_after_start) {
+  auto stub = v1::RoomCategorizer::NewStub(server.InProcessChannel());
+  auto stream = stub->Session(ctx);
+  std::thread reader([&stream] {
+    v1::SessionUpdate u;
+    while (stream->Read(&u)) {
+    }
+  });
+  const v1::RecordedSession recorded = servertest::LabelledSession("r1", "s1", "", 1);
+  v1::SessionRequest start;
+  *start.mutable_start() = recorded.start();
+  ASSERT_TRUE(stream->Write(start));
+  if (cancel_after_start) ctx->TryCancel();
+  for (uint32_t i = 0; i < 100000; ++i) {
+    v1::SessionRequest scan;
+    *scan.mutable_scan() = recorded.scans(0);
+    scan.mutable_scan()->mutable_header()->mutable_stamp()->set_sec(1 + i);
+    if (!stream->Write(scan)) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  reader.join();
+  (void)stream->Finish();
+}
+
+TEST(MetricsTest, ExpiredAndCancelledCallsAreCountedAsSuch) {
+  TempDir dir;
+  auto server = RoomcatServer::Start(MetricsOptions(dir, "127.0.0.1:0"));
+  ASSERT_TRUE(server.ok()) << server.status().ToString();
+  client::RoomcatClient c((*server)->InProcessChannel(), {.deadline_s = 30});
+  auto info = c.ImportDictionary(servertest::DictionaryBytes(6), {});
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  ASSERT_TRUE(c.ActivateDictionary(info->version()).ok());
+  const std::string session = "method=\"/roomcat.v1.RoomCategorizer/Session\"}";
+  {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(1));
+    SendUntilTheCallEnds(**server, &ctx, /*cancel_after_start=*/false);
+  }
+  const int port = (*server)->metrics_port();
+  EXPECT_EQ(AwaitValue(port, "roomcat_rpc_requests_total{code=\"DEADLINE_EXCEEDED\"," + session),
+            1);
+  {
+    grpc::ClientContext ctx;
+    SendUntilTheCallEnds(**server, &ctx, /*cancel_after_start=*/true);
+  }
+  EXPECT_EQ(AwaitValue(port, "roomcat_rpc_requests_total{code=\"CANCELLED\"," + session), 1);
+  const std::string text = Scrape(port);
+  EXPECT_EQ(Value(text, "roomcat_rpc_requests_total{code=\"INVALID_ARGUMENT\"," + session), -1)
+      << "neither call was refused as bad input\n"
+      << text;
 }
 
 TEST(MetricsTest, ABusyMetricsPortIsRefusedNamingTheAddress) {
