@@ -5,7 +5,11 @@
 //
 // Exit codes: 0 success; 1 the command failed (the server said no, bad
 // input); 2 usage error; 3 the server is up but not serving; 4 the server
-// cannot be reached.
+// cannot be reached; 5 a call's deadline passed while the server worked.
+//
+// Deadlines: short calls (health, dict list/show/activate, ...) 10 s; long
+// ones (sessions, categorize, upload, retrain, import, export), whose work
+// grows with the room or the store, none. --deadline S sets both.
 
 #include <cstdlib>
 #include <iostream>
@@ -57,7 +61,10 @@ void PrintUsage(std::ostream& out) {
     for (std::size_t i = c.name.size(); i < 19; ++i) out << ' ';
     out << c.help << "\n";
   }
-  out << "\nExit codes: 0 ok, 1 failed, 2 usage, 3 not serving, 4 unreachable.\n";
+  out << "\n--deadline S bounds every call (default: 10 s for short calls, none for\n"
+         "sessions, categorize, upload, retrain, import and export).\n"
+         "Exit codes: 0 ok, 1 failed, 2 usage, 3 not serving, 4 unreachable,\n"
+         "5 deadline exceeded (the server is up but took longer than --deadline).\n";
 }
 
 }  // namespace
@@ -65,6 +72,9 @@ void PrintUsage(std::ostream& out) {
 int main(int argc, char** argv) {
   ClientOptions options;
   options.session_attempts = 3;  // a killed replica's session goes to another
+  // A room takes as long as it takes (6-22 s seen on large rooms): long calls
+  // carry no deadline unless --deadline asks for one.
+  options.long_call_deadline_s = 0;
   if (const char* env = std::getenv("ROOMCAT_SERVER"); env != nullptr && *env) {
     options.address = env;
   }
@@ -90,6 +100,7 @@ int main(int argc, char** argv) {
                   << "'\n";
         return kExitUsage;
       }
+      options.long_call_deadline_s = options.deadline_s;
     } else if (arg == "--attempts") {
       const std::string v = value();
       char* end = nullptr;

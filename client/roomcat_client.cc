@@ -67,10 +67,15 @@ void RoomcatClient::ContextDone::operator()(grpc::ClientContext* ctx) const {
   delete ctx;
 }
 
-RoomcatClient::Context RoomcatClient::NewContext() const {
+RoomcatClient::Context RoomcatClient::NewContext(bool long_call) const {
   Context ctx(new grpc::ClientContext, ContextDone{live_.get()});
-  ctx->set_deadline(std::chrono::system_clock::now() +
-                    std::chrono::milliseconds(static_cast<int64_t>(options_.deadline_s * 1000)));
+  const double deadline_s = long_call && options_.long_call_deadline_s >= 0
+                                ? options_.long_call_deadline_s
+                                : options_.deadline_s;
+  if (deadline_s > 0) {  // 0: no deadline (a long call the caller may cancel)
+    ctx->set_deadline(std::chrono::system_clock::now() +
+                      std::chrono::milliseconds(static_cast<int64_t>(deadline_s * 1000)));
+  }
   if (!options_.token.empty()) ctx->AddMetadata("authorization", "Bearer " + options_.token);
   std::lock_guard<std::mutex> lock(live_->mutex);
   live_->contexts.insert(ctx.get());
@@ -90,8 +95,15 @@ Status RoomcatClient::CallError(const grpc::Status& s, const char* rpc) const {
   if (code == StatusCode::kUnavailable ||
       (code == StatusCode::kDeadlineExceeded &&
        channel_->GetState(false) != GRPC_CHANNEL_READY)) {
-    return Status(code, "cannot reach roomcatd at " + options_.address + " (" + rpc + ": " +
-                            s.error_message() + ")");
+    // Never connected within the deadline: the server is unreachable, which
+    // is UNAVAILABLE whatever timer noticed it first.
+    return Status(StatusCode::kUnavailable, "cannot reach roomcatd at " + options_.address +
+                                                " (" + rpc + ": " + s.error_message() + ")");
+  }
+  if (code == StatusCode::kDeadlineExceeded) {
+    return Status(code, std::string(rpc) + ": the call's deadline passed while roomcatd at " +
+                            options_.address + " was still working (" + s.error_message() +
+                            "): allow more with --deadline SECONDS");
   }
   return Status(code, std::string(rpc) + ": " + s.error_message());
 }
@@ -155,7 +167,7 @@ Result<std::pair<v1::DictionaryInfo, std::string>> RoomcatClient::ExportDictiona
   v1::ExportDictionaryRequest request;
   request.set_version(version);
   request.set_chunk_bytes(chunk_bytes);
-  auto ctx = NewContext();
+  auto ctx = NewContext(/*long_call=*/true);
   auto reader = stub_->ExportDictionary(ctx.get(), request);
   v1::DictionaryChunk chunk;
   v1::DictionaryInfo info;
@@ -187,7 +199,7 @@ Result<v1::DictionaryInfo> RoomcatClient::ImportDictionary(const std::string& by
                                                            const v1::DictionaryInfo& announced,
                                                            uint32_t chunk_bytes) {
   if (chunk_bytes == 0) return InvalidArgumentError("chunk_bytes must be > 0");
-  auto ctx = NewContext();
+  auto ctx = NewContext(/*long_call=*/true);
   v1::DictionaryInfo response;
   auto writer = stub_->ImportDictionary(ctx.get(), &response);
   std::size_t offset = 0;
@@ -326,7 +338,7 @@ Result<v1::Categorization> RoomcatClient::StreamSessionOnce(
     const std::vector<v1::SessionRequest>& out,
     const std::function<void(const v1::SessionUpdate&)>& on_update,
     const std::function<void(int, int)>& on_sent) {
-  auto ctx = NewContext();
+  auto ctx = NewContext(/*long_call=*/true);
   auto stream = stub_->Session(ctx.get());
   std::optional<v1::Categorization> final_answer;
   std::thread reader([&] {
@@ -352,7 +364,7 @@ Result<v1::Categorization> RoomcatClient::StreamSessionOnce(
 Result<v1::UploadSessionResponse> RoomcatClient::UploadSession(
     const v1::RecordedSession& session, uint32_t image_chunk_bytes) {
   if (image_chunk_bytes == 0) return InvalidArgumentError("image_chunk_bytes must be > 0");
-  auto ctx = NewContext();
+  auto ctx = NewContext(/*long_call=*/true);
   v1::UploadSessionResponse response;
   auto writer = stub_->UploadSession(ctx.get(), &response);
   for (const auto& m : SessionMessages(session, image_chunk_bytes)) {
@@ -367,7 +379,7 @@ Result<v1::UploadSessionResponse> RoomcatClient::UploadSession(
 Result<v1::RetrainProgress> RoomcatClient::Retrain(
     const v1::RetrainRequest& request,
     const std::function<void(const v1::RetrainProgress&)>& on_progress) {
-  auto ctx = NewContext();
+  auto ctx = NewContext(/*long_call=*/true);
   auto reader = stub_->Retrain(ctx.get(), request);
   v1::RetrainProgress p, last;
   while (reader->Read(&p)) {
@@ -383,7 +395,7 @@ Result<v1::Categorization> RoomcatClient::Categorize(const v1::RecordedSession& 
   v1::CategorizeRequest request;
   *request.mutable_session() = session;
   v1::Categorization answer;
-  auto ctx = NewContext();
+  auto ctx = NewContext(/*long_call=*/true);
   const grpc::Status s = stub_->Categorize(ctx.get(), request, &answer);
   if (!s.ok()) return CallError(s, "Categorize");
   return answer;

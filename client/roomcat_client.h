@@ -23,7 +23,12 @@ namespace roomcat::client {
 
 struct ClientOptions {
   std::string address = "127.0.0.1:50051";  // host:port of roomcatd
-  double deadline_s = 10.0;                 // per call
+  double deadline_s = 10.0;                 // per call (> 0)
+  // The long calls' deadline (StreamSession, Categorize, UploadSession,
+  // Retrain, ExportDictionary, ImportDictionary), whose work grows with the
+  // room or the store: < 0 the same as deadline_s, 0 none (the roomcat CLI's
+  // default unless --deadline is given; Ctrl-C still stops it).
+  double long_call_deadline_s = -1;
   std::string token;                        // bearer token, if the server wants one
   std::string tls_ca_path;                  // PEM CA: use TLS when set
   // Bounds on gRPC's own reconnection backoff (0 = gRPC's defaults, which
@@ -124,7 +129,7 @@ class RoomcatClient {
   };
   using Context = std::unique_ptr<grpc::ClientContext, ContextDone>;
   // A context with the deadline and credentials of every call.
-  Context NewContext() const;
+  Context NewContext(bool long_call = false) const;
   // gRPC failure → Status; "cannot reach roomcatd at ADDR" for transport errors.
   Status CallError(const grpc::Status& s, const char* rpc) const;
   // One attempt of StreamSession.

@@ -74,8 +74,9 @@ int ExitCodeFor(const Status& s) {
     case StatusCode::kOk:
       return kExitOk;
     case StatusCode::kUnavailable:
-    case StatusCode::kDeadlineExceeded:
       return kExitUnreachable;
+    case StatusCode::kDeadlineExceeded:
+      return kExitDeadline;
     default:
       return kExitFailed;
   }

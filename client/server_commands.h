@@ -16,6 +16,7 @@ inline constexpr int kExitFailed = 1;
 inline constexpr int kExitUsage = 2;
 inline constexpr int kExitNotServing = 3;
 inline constexpr int kExitUnreachable = 4;
+inline constexpr int kExitDeadline = 5;  // the server answered too slowly
 
 int ExitCodeFor(const Status& s);
 

@@ -16,7 +16,7 @@ if(TARGET roomcat_cli_eval)
 endif()
 roomcat_add_test(roomcat_client_test
   SOURCES roomcat_client_test.cc
-  DEPS roomcat_client)
+  DEPS roomcat_client roomcat_cli_server)
 roomcat_add_test(roomcat_parse_number_test
   SOURCES parse_number_test.cc
   DEPS roomcat_core_common)

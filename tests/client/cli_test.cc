@@ -69,6 +69,61 @@ TEST(CliTest, UsageErrorsExitTwo) {
       << penalty.err;
 }
 
+TEST(CliTest, ASecondServerOnOneStoreExitsTwoNamingTheFirstAndKillNineFreesIt) {
+  TempDir dir;
+  const std::string db = (dir / "roomcat.db").string();
+  {
+    ChildProcess first({ROOMCATD_BIN, "--listen", "127.0.0.1:0", "--db", db});
+    StartServer(first);
+    auto second = RunProcess({ROOMCATD_BIN, "--listen", "127.0.0.1:0", "--db", db});
+    EXPECT_EQ(second.exit_code, 2) << second.out << second.err;
+    EXPECT_NE(second.err.find("pid " + std::to_string(first.pid())), std::string::npos)
+        << second.err;
+    // The check refuses too (it could not run), without touching the store.
+    EXPECT_EQ(RunProcess({ROOMCATD_BIN, "--db", db, "--check-store"}).exit_code, 1);
+    first.Signal(SIGKILL);
+    first.Wait(30);
+  }
+  // A holder killed with -9 leaves no stale lock.
+  ChildProcess again({ROOMCATD_BIN, "--listen", "127.0.0.1:0", "--db", db});
+  StartServer(again);
+}
+
+TEST(CliTest, CheckStoreSaysSoundOrDamagedAndStartRefusesAFileThatIsNoDatabase) {
+  TempDir dir;
+  const std::string db = (dir / "roomcat.db").string();
+  auto sound = RunProcess({ROOMCATD_BIN, "--db", db, "--check-store"});
+  EXPECT_EQ(sound.exit_code, 0) << sound.out << sound.err;
+  EXPECT_NE(sound.out.find("is sound"), std::string::npos) << sound.out;
+  const std::string junk = (dir / "junk.db").string();
+  {
+    FILE* f = fopen(junk.c_str(), "w");
+    for (int i = 0; i < 1000; ++i) fputs("not a database ", f);
+    fclose(f);
+  }
+  auto checked = RunProcess({ROOMCATD_BIN, "--db", junk, "--check-store"});
+  EXPECT_EQ(checked.exit_code, 2) << checked.out << checked.err;
+  auto started = RunProcess({ROOMCATD_BIN, "--listen", "127.0.0.1:0", "--db", junk});
+  EXPECT_EQ(started.exit_code, 2) << "systemd must not restart it: " << started.err;
+  EXPECT_NE(started.err.find("not a database"), std::string::npos) << started.err;
+}
+
+TEST(CliTest, PrintConfigNeverPrintsATokenAndTheCliListsItsExitCodes) {
+  TempDir dir;
+  const auto conf = dir / "roomcatd.conf";
+  {
+    FILE* f = fopen(conf.c_str(), "w");
+    fputs("auth { robot_tokens { key: \"robot-7\" value: \"hunter2\" } }\n", f);
+    fclose(f);
+  }
+  auto r = RunProcess({ROOMCATD_BIN, "--config", conf.string(), "--print-config"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.find("hunter2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("robot-7"), std::string::npos) << r.out;
+  auto help = RunProcess({ROOMCAT_BIN, "--help"});
+  EXPECT_NE(help.out.find("5 deadline exceeded"), std::string::npos) << help.out;
+}
+
 TEST(CliTest, ServerRejectsABadConfigNamingTheField) {
   TempDir dir;
   const auto conf = dir / "roomcatd.conf";

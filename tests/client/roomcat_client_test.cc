@@ -3,6 +3,8 @@
 
 #include "client/roomcat_client.h"
 
+#include "client/server_commands.h"
+
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -50,6 +52,31 @@ TEST(RoomcatClientTest, CancelAllEndsACallToAHungServerAndEveryLaterOne) {
   (*client)->CancelAll();
   EXPECT_EQ(call.get().status().code(), StatusCode::kCancelled) << call.get().status().ToString();
   EXPECT_EQ((*client)->GetDictionary("v1").status().code(), StatusCode::kCancelled);
+}
+
+TEST(RoomcatClientTest, LongCallsCarryNoDeadlineWhenAskedAndShortOnesKeepTheirs) {
+  SilentListener hung;
+  auto client = RoomcatClient::Connect(
+      {.address = hung.address(), .deadline_s = 0.05, .long_call_deadline_s = 0});
+  ASSERT_TRUE(client.ok()) << client.status().ToString();
+  // A short call ends by its deadline; never connected, that is "unreachable".
+  const Status list = (*client)->ListDictionaries().status();
+  EXPECT_EQ(list.code(), StatusCode::kUnavailable) << list.ToString();
+  EXPECT_NE(list.message().find("cannot reach roomcatd"), std::string::npos) << list.ToString();
+  EXPECT_EQ(ExitCodeFor(list), kExitUnreachable);
+  // A session is not bound by the short deadline: only cancelling ends it.
+  v1::RecordedSession room;
+  room.mutable_start()->set_robot_id("r1");
+  auto session = std::async(std::launch::async, [&] { return (*client)->StreamSession(room); });
+  EXPECT_EQ(session.wait_for(std::chrono::milliseconds(500)), std::future_status::timeout);
+  (*client)->CancelAll();
+  EXPECT_EQ(session.get().status().code(), StatusCode::kCancelled);
+}
+
+TEST(RoomcatClientTest, ADeadlineIsItsOwnExitCodeNotUnreachable) {
+  EXPECT_EQ(ExitCodeFor(DeadlineExceededError("Session: deadline passed")), kExitDeadline);
+  EXPECT_EQ(ExitCodeFor(UnavailableError("cannot reach roomcatd")), kExitUnreachable);
+  EXPECT_NE(kExitDeadline, kExitUnreachable);
 }
 
 TEST(RoomcatClientTest, RefusesABadAddressOrDeadline) {
