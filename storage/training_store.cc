@@ -96,11 +96,11 @@ class SqliteTrainingStore final : public TrainingStore {
                                        "FROM training_sessions s "
                                        "LEFT JOIN upstream_forwarded f USING(robot_id, session_id) "
                                        "WHERE f.session_id IS NULL AND length(s.recorded) > 0 "
-                                       "ORDER BY s.received_unix_ms, s.robot_id, s.session_id "
-                                       "LIMIT ?"));
-    RC_RETURN_IF_ERROR(stmt->BindInt(1, limit));
+                                       "ORDER BY s.received_unix_ms, s.robot_id, s.session_id"));
+    // No LIMIT in SQL: corrupt sessions are skipped, and must not fill the
+    // batch and hold back every intact one behind them.
     std::vector<UnforwardedSession> out;
-    for (;;) {
+    while (static_cast<int>(out.size()) < limit) {
       RC_ASSIGN_OR_RETURN(const bool row, stmt->Step());
       if (!row) break;
       std::string recorded = stmt->ColumnBlob(1);

@@ -132,9 +132,10 @@ TEST(StoreIntegrityTest, ASessionWhoseBytesChangedIsSkippedAndReported) {
   ASSERT_TRUE(recorded.ok());
   ASSERT_EQ(recorded->size(), 1u);
   EXPECT_EQ((*recorded)[0], "recorded-good");
-  auto pending = training->LoadUnforwarded(10);
+  auto pending = training->LoadUnforwarded(1);
   ASSERT_TRUE(pending.ok());
   ASSERT_EQ(pending->size(), 1u) << "a corrupt session is not forwarded either";
+  EXPECT_EQ((*pending)[0].session_id, "good") << "nor does it take an intact one's place";
   auto problems = CheckStore(**db);
   ASSERT_TRUE(problems.ok());
   ASSERT_EQ(problems->size(), 1u);
