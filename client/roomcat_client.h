@@ -16,7 +16,7 @@
 #include <grpcpp/grpcpp.h>
 
 #include "core/common/status.h"
-#include "grpc/health/v1/health.grpc.pb.h"
+#include "grpc_health/v1/health.grpc.pb.h"
 #include "roomcat/v1/service.grpc.pb.h"
 
 namespace roomcat::client {
