@@ -18,6 +18,8 @@ PACKAGES=(
   prometheus-cpp-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev googletest libbenchmark-dev
+  # the black-box suite (tests/blackbox): Python stubs generated from proto/
+  python3-grpcio python3-protobuf
 )
 
 log() { echo "[install-deps] $*"; }
