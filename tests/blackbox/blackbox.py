@@ -138,8 +138,11 @@ class Server:
         lines = queue.Queue()
 
         def pump(out):
-            for raw in out:
-                lines.put(raw.decode(errors="replace"))
+            try:
+                for raw in out:
+                    lines.put(raw.decode(errors="replace"))
+            except (OSError, ValueError):  # closed by kill9()/stop()
+                pass
             lines.put(None)
 
         threading.Thread(target=pump, args=(self.proc.stdout,), daemon=True).start()
@@ -178,6 +181,8 @@ class Server:
         return self.proc is not None and self.proc.poll() is None
 
     def _close_channel(self):
+        if self.proc is not None and self.proc.poll() is not None and self.proc.stdout:
+            self.proc.stdout.close()
         if self.channel is not None:
             self.channel.close()
             self.channel = None
