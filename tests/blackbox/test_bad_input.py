@@ -198,11 +198,20 @@ class UploadAndDictionaryRows(ServedCase):
     cut short; activate or export of a missing version; an upload with no
     scans and no images."""
 
+    def assertUploadIdFree(self, session_id):
+        """Nothing was stored under `session_id`: a good upload with it succeeds."""
+        room = bb.fixture().shortest_room()
+        r = bb.upload(self.server, room.messages(session_id=session_id, category=room.category),
+                      timeout=120)
+        self.assertEqual(r.session.session_id, session_id)
+        self.assertEqual(r.session.scans, len(room.scans))
+
     def test_upload_with_an_unknown_category(self):
         room = bb.fixture().shortest_room()
         err = self.call_error(bb.upload, self.server,
                               room.messages(session_id="bad-cat", category="garage"))
         self.assertRpcError(err, grpc.StatusCode.INVALID_ARGUMENT, "garage", *bb.CATEGORIES)
+        self.assertUploadIdFree("bad-cat")
 
     def test_upload_with_no_scans_and_no_images(self):
         msgs = [bb.session_pb2.SessionRequest(start=bb.session_pb2.SessionStart(
@@ -211,6 +220,7 @@ class UploadAndDictionaryRows(ServedCase):
         err = self.call_error(bb.upload, self.server, msgs)
         self.assertRpcError(err, grpc.StatusCode.INVALID_ARGUMENT,
                             "nothing to learn from, nothing was stored")
+        self.assertUploadIdFree("empty-upload")
 
     def _import(self, chunks):
         return self.call_error(self.server.stub.ImportDictionary, iter(chunks),
