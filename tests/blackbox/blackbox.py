@@ -502,10 +502,20 @@ class BlackBoxTest(unittest.TestCase):
             return e
         return None
 
-    def assertSessionWorks(self, server, room=None, **kw):
+    def assertSessionWorks(self, server, room=None, busy_wait=0, **kw):
+        """A normal session gets its final answer. With busy_wait > 0, a
+        RESOURCE_EXHAUSTED ("retry later") is retried for up to busy_wait
+        seconds, as a client would after sessions it cancelled or whose
+        deadline expired (their slots are freed when the server notices)."""
         room = room or fixture().shortest_room()
         kw.setdefault("images", 1)
-        updates, err = session(server, room.messages(**kw))
+        give_up = time.monotonic() + busy_wait
+        while True:
+            updates, err = session(server, room.messages(**kw))
+            if (err is None or err.code() != grpc.StatusCode.RESOURCE_EXHAUSTED
+                    or time.monotonic() > give_up):
+                break
+            time.sleep(0.2)
         self.assertIsNone(err, f"a normal session failed: {err and err.code()} "
                                f"{err and err.details()}")
         finals = [u for u in updates if u.WhichOneof("msg") == "final"]

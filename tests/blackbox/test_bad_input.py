@@ -273,7 +273,6 @@ session_limits {
   max_images: 3
   max_image_bytes: 43210
   max_session_bytes: 300000
-  max_active_sessions: 2
 }
 """)
 
@@ -324,23 +323,42 @@ session_limits {
         _, err = bb.session(self.server, msgs)
         self.assertRpcError(err, grpc.StatusCode.RESOURCE_EXHAUSTED, "300000")
 
+
+class SessionCountRow(ServedCase):
+    """Row: more open sessions than session_limits.max_active_sessions."""
+
+    config = bb.config("session_limits { max_active_sessions: 1 }\n")
+
+    def tearDown(self):
+        # Sessions this test cancelled free their slot when the server notices.
+        self.assertEqual(bb.store_snapshot(self.server), self.before, "the store changed")
+        self.assertSessionWorks(self.server, busy_wait=30)
+
     def test_more_open_sessions_than_max_active_sessions(self):
-        start = self.room().messages(scans=0)[0]
-        feeders, waits = [], []
+        room = bb.fixture().shortest_room()
+        feeder = bb.Feeder(idle=60)
+        feeder.send(room.messages(scans=0)[0])
+        it = self.server.stub.Session(feeder, timeout=bb.RPC_TIMEOUT)
         try:
-            for i in range(2):
-                f = bb.Feeder(idle=60)
-                f.send(start)
-                it = self.server.stub.Session(f, timeout=bb.RPC_TIMEOUT)
-                first = next(it)  # accepted: the session is open
-                self.assertEqual(first.WhichOneof("msg"), "accepted_dictionary_version")
-                feeders.append((f, it))
-            _, err = bb.session(self.server, self.room().messages(scans=2))
-            self.assertRpcError(err, grpc.StatusCode.RESOURCE_EXHAUSTED, "2")
+            first = next(it)  # accepted: the one session is open
+            self.assertEqual(first.WhichOneof("msg"), "accepted_dictionary_version")
+            _, err = bb.session(self.server, room.messages(scans=2))
+            self.assertRpcError(err, grpc.StatusCode.RESOURCE_EXHAUSTED, "max_active_sessions")
+            self.assertRegex(err.details(), r"\b1\b")
         finally:
-            for f, it in feeders:
-                it.cancel()
-                f.close()
+            it.cancel()
+            feeder.close()
+
+    def test_a_session_that_has_ended_is_not_counted_as_open(self):
+        """Sessions one after the other, each waiting for the previous one's
+        final answer and OK: none is open when the next starts."""
+        room = bb.fixture().shortest_room()
+        refused = []
+        for i in range(10):
+            _, err = bb.session(self.server, room.messages(robot_id=f"seq-{i}"))
+            if err is not None:
+                refused.append((i, err.code().name, err.details()))
+        self.assertEqual(refused, [], "sessions refused while no other session was open")
 
 
 class NoActiveDictionaryRow(BlackBoxTest):

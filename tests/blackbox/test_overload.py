@@ -1,11 +1,12 @@
-"""A small overload run on loopback: 8 concurrent Session streams with short
-deadlines against a server with one compute thread and a short queue. Every
-stream must end with OK, RESOURCE_EXHAUSTED or DEADLINE_EXCEEDED (never
-another code, never a hang); a RESOURCE_EXHAUSTED names the capacity or the
-limit; afterwards the server is healthy and answers a session. Bounded: 8
-streams, 2 waves, each call with its deadline and every join with a timeout."""
+"""A small overload run on loopback: 8 concurrent Session streams (each 40
+scans and 2 images) with 3 s deadlines, twice, against a server with one
+compute thread; once with a short compute queue (mostly RESOURCE_EXHAUSTED),
+once with a long one (deadlines expire). Every stream must end with OK,
+RESOURCE_EXHAUSTED or DEADLINE_EXCEEDED (never another code, never a hang);
+a RESOURCE_EXHAUSTED names the capacity or the limit; afterwards the server
+is healthy and answers a session. Bounded: each call has its deadline and
+every join and retry a timeout."""
 
-import re
 import threading
 import unittest
 
@@ -31,18 +32,21 @@ class OverloadTest(BlackBoxTest):
 
     def setUp(self):
         self.work = Workdir()
-        self.server = Server(self.work, config="""
-compute_threads: 1
-max_queued_tasks: 2
-shutdown_grace_s: 2
-laser { tour_length: 40 }
-session_limits { max_active_sessions: 6 }
-""").start()
-        bb.import_dictionary(self.server, bb.fixture().dictionary, activate=True)
+        self.server = None
 
     def tearDown(self):
-        self.server.kill9()
+        if self.server:
+            self.server.kill9()
         self.work.close()
+
+    def serve(self, max_queued_tasks):
+        self.server = Server(self.work, config=f"""
+compute_threads: 1
+max_queued_tasks: {max_queued_tasks}
+shutdown_grace_s: 2
+laser {{ tour_length: 40 }}
+""").start()
+        bb.import_dictionary(self.server, bb.fixture().dictionary, activate=True)
 
     def wave(self):
         rooms = sorted(bb.fixture().rooms, key=lambda r: -len(r.scans))
@@ -50,7 +54,7 @@ session_limits { max_active_sessions: 6 }
 
         def run(i):
             room = rooms[i % len(rooms)]
-            updates, err = bb.session(self.server, room.messages(robot_id=f"load-{i}"),
+            updates, err = bb.session(self.server, room.messages(robot_id=f"load-{i}", images=2),
                                       timeout=DEADLINE_S)
             results[i] = (grpc.StatusCode.OK, "") if err is None else (err.code(), err.details())
 
@@ -62,7 +66,7 @@ session_limits { max_active_sessions: 6 }
             self.assertFalse(t.is_alive(), "a Session stream did not end after its deadline")
         return results
 
-    def test_overload_ends_every_stream_cleanly(self):
+    def overload(self):
         allowed = {grpc.StatusCode.OK, grpc.StatusCode.RESOURCE_EXHAUSTED,
                    grpc.StatusCode.DEADLINE_EXCEEDED}
         seen = []
@@ -72,9 +76,9 @@ session_limits { max_active_sessions: 6 }
             self.assertIn(code, allowed, f"{code.name}: {text!r}")
             if code == grpc.StatusCode.RESOURCE_EXHAUSTED:
                 # README: "at capacity: retry later" (the server says "roomcatd is at
-                # capacity (compute queue full): retry later"), or the session limit.
+                # capacity (compute queue full): retry later"), or a session limit.
                 capacity = "at capacity" in text and "retry later" in text
-                limit = "max_active_sessions" in text and re.search(r"\b6\b", text)
+                limit = "max_active_sessions" in text
                 self.assertTrue(capacity or limit, f"RESOURCE_EXHAUSTED names no limit: {text!r}")
         counts = {}
         for code, _ in seen:
@@ -83,8 +87,18 @@ session_limits { max_active_sessions: 6 }
         S = bb.health_pb2.HealthCheckResponse
         self.assertEqual(bb.health(self.server, ""), S.SERVING)
         self.assertEqual(bb.health(self.server, bb.SERVICE), S.SERVING)
-        updates, err = bb.session(self.server, bb.fixture().shortest_room().messages(), timeout=120)
-        self.assertIsNone(err, err and f"{err.code()} {err.details()}")
+        # Tasks of streams whose deadline expired still run to their end (README,
+        # known gaps) and may hold their session until then: retry "retry later"
+        # answers for a bounded time, as a client would.
+        self.assertSessionWorks(self.server, busy_wait=120)
+
+    def test_a_short_queue_refuses_cleanly(self):
+        self.serve(max_queued_tasks=4)
+        self.overload()
+
+    def test_a_long_queue_lets_deadlines_expire_cleanly(self):
+        self.serve(max_queued_tasks=256)
+        self.overload()
 
 
 if __name__ == "__main__":
