@@ -73,20 +73,29 @@ class Kill9Matrix(BlackBoxTest):
         self.server.start()
 
     def test_kill_during_retrain(self):
+        """Killed at the first progress message, in the middle, and at the
+        last one before the new version is stored and activated."""
         for i, room in enumerate(bb.fixture().rooms):
-            bb.upload(self.server, room.messages(session_id=f"k-{i}", category=room.category),
-                      timeout=120)
-        before, _ = self.versions()
-        it = self.server.stub.Retrain(bb.training_pb2.RetrainRequest(from_scratch=True,
-                                                                     activate=True),
-                                      timeout=bb.RETRAIN_TIMEOUT)
-        next(it)  # it is running
-        self.kill_and_restart()
-        versions, active = self.assertConsistent(before, allowed_new=1)
-        # No retrain is left "running" after the restart: a new one completes.
-        done = bb.retrain(self.server, from_scratch=True)
+            bb.upload(self.server, room.messages(session_id=f"k-{i}", category=room.category,
+                                                 images=2), timeout=120)
+        versions, _ = self.versions()
+        for stage in ("load", "vision dictionary", "done"):
+            with self.subTest(killed_at=stage):
+                it = self.server.stub.Retrain(
+                    bb.training_pb2.RetrainRequest(from_scratch=True, activate=True),
+                    timeout=bb.RETRAIN_TIMEOUT)
+                seen = []
+                for p in it:  # until the stage is reached (the stream ends by itself otherwise)
+                    seen.append(p.stage)
+                    if p.stage == stage:
+                        break
+                self.assertIn(stage, seen, "the retrain never reported the stage")
+                self.kill_and_restart()
+                versions, _ = self.assertConsistent(versions, allowed_new=1)
+        # No retrain is left "running" after the restarts: a new one completes.
+        done = bb.retrain(self.server, from_scratch=True, activate=True)
         self.assertTrue(done[-1].new_version)
-        self.assertConsistent(versions, allowed_new=1)
+        self.assertConsistent(versions, allowed_new=1, allowed_active={done[-1].new_version})
 
     def test_kill_during_import_mid_stream(self):
         before, _ = self.versions()
