@@ -165,8 +165,9 @@ class SessionFindings(BlackBoxTest):
             for keep_odometry in (True, False):
                 msgs = [m for m in room.messages(scans=scans)
                         if keep_odometry or m.WhichOneof("msg") != "odometry"]
-                for extra in (msgs[0], msgs[-1], msgs[-2]):  # start, end, a scan/odometry
-                    cases.append((scans, keep_odometry, extra.WhichOneof("msg"), msgs + [extra]))
+                extras = {m.WhichOneof("msg"): m for m in (msgs[0], msgs[-1], msgs[-2])}
+                for kind, extra in extras.items():  # start, end, and a scan or odometry
+                    cases.append((scans, keep_odometry, kind, msgs + [extra]))
         for scans, odo, kind, msgs in cases:
             with self.subTest(scans=scans, odometry=odo, after_end=kind):
                 _, err = bb.session(self.server, msgs)
