@@ -91,11 +91,25 @@ def sha256_hex(data):
 # ---------------------------------------------------------------- processes
 
 
+_ALL_SERVERS = []
+
+
+@atexit.register
+def _kill_leftover_servers():
+    """A backstop: no roomcatd of the suite outlives it, even when a setUp failed."""
+    for s in _ALL_SERVERS:
+        if s.alive():
+            s.proc.kill()
+            s.proc.wait(timeout=30)
+
+
 class Workdir:
-    """A temporary folder, removed by close()."""
+    """A temporary folder; close() kills the servers made in it, then removes it."""
 
     def __init__(self, prefix="roomcat-bb-"):
         self.path = tempfile.mkdtemp(prefix=prefix)
+        self.servers = []
+        atexit.register(self.close)  # also when a setUpClass failed before its tearDown
 
     def file(self, name):
         return os.path.join(self.path, name)
@@ -107,6 +121,8 @@ class Workdir:
         return p
 
     def close(self):
+        for server in self.servers:
+            server.kill9()
         shutil.rmtree(self.path, ignore_errors=True)
 
 
@@ -124,6 +140,8 @@ class Server:
         self.proc = None
         self.channel = None
         self.address = None
+        workdir.servers.append(self)
+        _ALL_SERVERS.append(self)
 
     def args(self):
         conf = self.workdir.write(self.name + ".conf", self.config)
@@ -359,7 +377,6 @@ class Fixture:
 
     def __init__(self):
         self.work = Workdir("roomcat-bb-fixture-")
-        atexit.register(self.work.close)
         t0 = time.monotonic()
         self.dataset = self.work.file("dataset")
         run_cli(["dataset", "build", "--preset", "procedural", "--seed", "3",
