@@ -6,6 +6,7 @@ works. The compute-queue row is in test_overload.py; the findings of issue 24
 
 import math
 import sqlite3
+import time
 import unittest
 
 import blackbox as bb
@@ -336,11 +337,22 @@ class SessionCountRow(ServedCase):
 
     def test_more_open_sessions_than_max_active_sessions(self):
         room = bb.fixture().shortest_room()
-        feeder = bb.Feeder(idle=60)
-        feeder.send(room.messages(scans=0)[0])
-        it = self.server.stub.Session(feeder, timeout=bb.RPC_TIMEOUT)
+        # Open the one session; the previous test's last session may still
+        # hold the slot for a moment (see the next test), so retry, bounded.
+        give_up = time.monotonic() + 30
+        while True:
+            feeder = bb.Feeder(idle=60)
+            feeder.send(room.messages(scans=0)[0])
+            it = self.server.stub.Session(feeder, timeout=bb.RPC_TIMEOUT)
+            try:
+                first = next(it)
+                break
+            except grpc.RpcError as e:
+                feeder.close()
+                if e.code() != grpc.StatusCode.RESOURCE_EXHAUSTED or time.monotonic() > give_up:
+                    raise
+                time.sleep(0.2)
         try:
-            first = next(it)  # accepted: the one session is open
             self.assertEqual(first.WhichOneof("msg"), "accepted_dictionary_version")
             _, err = bb.session(self.server, room.messages(scans=2))
             self.assertRpcError(err, grpc.StatusCode.RESOURCE_EXHAUSTED, "max_active_sessions")
