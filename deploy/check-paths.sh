@@ -20,9 +20,6 @@ set -euo pipefail
 allowed=(
   # This script: its own patterns and examples.
   "deploy/check-paths.sh	/"
-  # Pending: client/eval_command.cc is being changed by another branch of
-  # issue 30 (the default model path); drop this entry when it lands.
-  "client/eval_command.cc	\"/work/shared/data\""
 )
 
 if [ "${1:-}" = --self-test ]; then

@@ -448,10 +448,15 @@ class RetrainRows(BlackBoxTest):
 
 
 TOKENS = {"robot-7": "secret-token-7", "robot-8": "secret-token-8"}
+OPERATOR = ("ops", "secret-operator-token")  # may import and activate (README, roles)
 
 
 def _bearer(robot):
     return (("authorization", "Bearer " + TOKENS[robot]),)
+
+
+def _operator():
+    return (("authorization", "Bearer " + OPERATOR[1]),)
 
 
 class AuthRows(BlackBoxTest):
@@ -462,13 +467,14 @@ class AuthRows(BlackBoxTest):
     def setUpClass(cls):
         cls.work = Workdir()
         conf = bb.BASE_CONFIG + "auth {\n" + "".join(
-            f'  robot_tokens {{ key: "{k}" value: "{v}" }}\n' for k, v in TOKENS.items()) + "}\n"
+            f'  robot_tokens {{ key: "{k}" value: "{v}" }}\n' for k, v in TOKENS.items()) + (
+            f'  operator_tokens {{ key: "{OPERATOR[0]}" value: "{OPERATOR[1]}" }}\n') + "}\n"
         cls.server = Server(cls.work, config=conf).start()
         info = cls.server.stub.ImportDictionary(iter(bb.import_chunks(bb.fixture().dictionary)),
-                                                timeout=bb.RPC_TIMEOUT, metadata=_bearer("robot-7"))
+                                                timeout=bb.RPC_TIMEOUT, metadata=_operator())
         cls.server.stub.ActivateDictionary(
             bb.service_pb2.ActivateDictionaryRequest(version=info.version),
-            timeout=bb.RPC_TIMEOUT, metadata=_bearer("robot-7"))
+            timeout=bb.RPC_TIMEOUT, metadata=_operator())
 
     @classmethod
     def tearDownClass(cls):

@@ -79,7 +79,8 @@ class Kill9Matrix(BlackBoxTest):
             bb.upload(self.server, room.messages(session_id=f"k-{i}", category=room.category,
                                                  images=2), timeout=120)
         versions, _ = self.versions()
-        for stage in ("load", "vision dictionary", "done"):
+        # "fusion" is the last stage before "store" (training.proto).
+        for stage in ("load", "vision dictionary", "fusion"):
             with self.subTest(killed_at=stage):
                 it = self.server.stub.Retrain(
                     bb.training_pb2.RetrainRequest(from_scratch=True, activate=True),

@@ -545,7 +545,8 @@ TEST_F(SessionTest, AFromScratchRetrainSkipsAStoredSessionWhoseBytesChanged) {
   // The stages are the ones training.proto documents for RetrainProgress.
   const std::set<std::string> documented = {
       "load",        "vocabulary",       "lmvg",         "laser dictionary",
-      "laser temperature", "laser recall balance", "vision parts", "vision dictionary", "store"};
+      "laser temperature", "laser recall balance", "vision parts", "vision dictionary", "fusion",
+      "store"};
   std::vector<std::string> stages;
   v1::RetrainRequest request;
   request.set_from_scratch(true);
