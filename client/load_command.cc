@@ -28,11 +28,13 @@ using Clock = std::chrono::steady_clock;
 constexpr char kUsage[] =
     "usage: roomcat [--server ADDR] [--deadline S] load [--sessions N] [--concurrency C]\n"
     "           [--duration S] [--allow-remote] [--scans K]\n"
-    "           [--dataset DIR [--max-rooms R] [--max-images M]]\n"
+    "           [--dataset DIR [--room ID] [--max-rooms R] [--max-images M]]\n"
     "  Streams rooms through C concurrent Session calls until N sessions are done\n"
     "  or S seconds have passed (defaults: N=100, C=4, S=60); prints throughput,\n"
     "  latency percentiles of the OK sessions and the errors by gRPC status.\n"
-    "  Without --dataset it sends generated laser-only rooms of K scans (225).\n"
+    "  Without --dataset it sends generated laser-only rooms of K scans (225);\n"
+    "  --room ID sends only that dataset room. Every session carries --deadline\n"
+    "  (none by default); goodput counts the sessions answered within it.\n"
     "  Refuses a non-loopback --server unless --allow-remote.\n";
 
 void SetStamp(double t, v1::Header* header) {
@@ -221,6 +223,12 @@ void PrintLoadReport(const LoadReport& r, const LoadOptions& options, std::ostre
   const double wall = r.wall_s > 0 ? r.wall_s : 1.0;
   out << "throughput   " << r.ok / wall << " ok sessions/s, " << r.ok * 60.0 / wall
       << " per minute, " << static_cast<double>(r.messages_sent) / wall << " messages/s\n";
+  // A session that ends OK was answered within its deadline (an expired one
+  // ends DEADLINE_EXCEEDED), so goodput is the OK rate; refused sessions
+  // (RESOURCE_EXHAUSTED at admission) cost the server almost nothing.
+  out << "goodput      " << r.ok * 60.0 / wall
+      << " sessions answered within their deadline per minute ("
+      << (r.started > 0 ? 100.0 * r.ok / r.started : 0.0) << " % of those started)\n";
   if (!r.ok_latency_s.empty()) {
     out << "latency (ok) p50 " << Quantile(r.ok_latency_s, 0.50) << " s, p95 "
         << Quantile(r.ok_latency_s, 0.95) << " s, p99 " << Quantile(r.ok_latency_s, 0.99)
@@ -239,7 +247,7 @@ void PrintLoadReport(const LoadReport& r, const LoadOptions& options, std::ostre
 int RunLoadCommand(const ClientOptions& client_options, const std::vector<std::string>& args) {
   LoadOptions options;
   GeneratedRoomOptions generated;
-  std::string dataset_dir;
+  std::string dataset_dir, only_room;
   int max_rooms = 12;
   int max_images = 4;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -262,6 +270,8 @@ int RunLoadCommand(const ClientOptions& client_options, const std::vector<std::s
       good = value(&max_images) && max_images >= 0;
     } else if (a == "--dataset" && i + 1 < args.size()) {
       dataset_dir = args[++i];
+    } else if (a == "--room" && i + 1 < args.size()) {
+      only_room = args[++i];
     } else if (a == "--allow-remote") {
       options.allow_remote = true;
     } else if (a == "-h" || a == "--help") {
@@ -297,6 +307,7 @@ int RunLoadCommand(const ClientOptions& client_options, const std::vector<std::s
     }
     for (const auto& dir : dataset->room_dirs) {
       if (static_cast<int>(rooms.size()) >= max_rooms) break;
+      if (!only_room.empty() && dir.filename().string() != only_room) continue;
       auto room = sim::LoadRoom(dir);
       if (!room.ok()) {
         std::cerr << "roomcat load: " << room.status().message() << "\n";

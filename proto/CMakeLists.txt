@@ -6,7 +6,7 @@
 set(ROOMCAT_MESSAGE_PROTOS
   sensor session lmvg vocabulary dataset dictionary training options
   vision)
-set(ROOMCAT_SERVICE_PROTOS roomcat/v1/service grpc_health/v1/health)
+set(ROOMCAT_SERVICE_PROTOS roomcat/v1/service grpc_health/v1/health grpc_reflection/v1/reflection)
 
 set(_proto_root ${CMAKE_CURRENT_SOURCE_DIR})
 set(_gen ${CMAKE_CURRENT_BINARY_DIR})

@@ -1,12 +1,14 @@
 # server: roomcatd. Depends on storage and core; the only place (with the
 # client library) that links gRPC.
 add_library(roomcat_server_lib
+  admission.cc
   auth.cc
   config.cc
   dictionary_handlers.cc
   dictionary_registry.cc
   follower.cc
   metrics.cc
+  reflection_v1.cc
   server.cc
   service_impl.cc
   session_handler.cc

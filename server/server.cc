@@ -72,6 +72,7 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
                                  .max_queue = options.max_queued_tasks()};
   RC_RETURN_IF_ERROR(pool_options.Validate());
   self->compute_ = std::make_unique<ThreadPool>(pool_options);
+  self->admission_ = std::make_unique<SessionAdmission>(self->compute_->num_threads());
   const categorize::RuntimeOptions runtime = RuntimeOptionsFrom(options);
   RC_RETURN_IF_ERROR(runtime.Validate().WithContext("config"));
   self->registry_ = std::make_unique<DictionaryRegistry>(self->dictionaries_.get(), runtime,
@@ -109,6 +110,12 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(options.listen_address(), credentials, &self->port_);
   builder.RegisterService(self->service_.get());
+  if (options.reflection()) {
+    self->reflection_v1_ = std::make_unique<ReflectionV1Service>(std::vector<std::string>{
+        "roomcat.v1.RoomCategorizer", "grpc.health.v1.Health",
+        "grpc.reflection.v1.ServerReflection", "grpc.reflection.v1alpha.ServerReflection"});
+    builder.RegisterService(self->reflection_v1_.get());
+  }
   if (!options.metrics_address().empty()) {
     RoomcatServer* server = self.get();
     MetricSources sources{

@@ -17,6 +17,7 @@
 #include "core/common/status.h"
 #include "core/common/thread_pool.h"
 #include "roomcat/v1/options.pb.h"
+#include "server/reflection_v1.h"
 #include "server/dictionary_registry.h"
 #include "server/metrics.h"
 #include "server/service_impl.h"
@@ -81,6 +82,7 @@ class RoomcatServer : public ServiceContext {
   Retrainer* Retraining() const override { return retrainer_.get(); }
   const Authenticator* Auth() const override { return auth_.get(); }
   std::atomic<int>* ActiveSessions() const override { return &active_sessions_; }
+  SessionAdmission* Admission() const override { return admission_.get(); }
   Follower* Following() const override { return follower_.get(); }
 
  private:
@@ -99,6 +101,8 @@ class RoomcatServer : public ServiceContext {
   std::unique_ptr<ThreadPool> compute_;
   std::unique_ptr<RoomCategorizerService> service_;
   mutable std::atomic<int> active_sessions_{0};
+  std::unique_ptr<SessionAdmission> admission_;
+  std::unique_ptr<ReflectionV1Service> reflection_v1_;  // grpc.reflection.v1
   // Before server_: the interceptors it runs point at it.
   std::unique_ptr<ServerMetrics> metrics_;
   std::unique_ptr<grpc::Server> server_;

@@ -12,6 +12,7 @@
 #include "core/common/thread_pool.h"
 #include "roomcat/v1/options.pb.h"
 #include "roomcat/v1/service.grpc.pb.h"
+#include "server/admission.h"
 #include "server/auth.h"
 #include "server/dictionary_registry.h"
 #include "server/follower.h"
@@ -34,6 +35,8 @@ class ServiceContext {
   virtual const Authenticator* Auth() const = 0;
   // Open Session streams (the session handler counts them in and out).
   virtual std::atomic<int>* ActiveSessions() const = 0;
+  // Sessions admitted by the compute they will need (server/admission.h).
+  virtual SessionAdmission* Admission() const = 0;
   // Follow mode only (else null): told when a labelled session was stored.
   virtual Follower* Following() const = 0;
 };

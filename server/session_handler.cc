@@ -1,6 +1,7 @@
 #include "server/session_handler.h"
 
 #include <chrono>
+#include <cmath>
 #include <deque>
 #include <mutex>
 #include <optional>
@@ -35,13 +36,14 @@ struct PendingImage {
 
 class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::SessionUpdate> {
  public:
-  SessionReactor(DictionaryRegistry* registry, ThreadPool* compute,
+  SessionReactor(DictionaryRegistry* registry, ThreadPool* compute, SessionAdmission* admission,
                  const v1::ServerOptions& options, Caller caller,
                  std::atomic<int>* active_sessions)
       : registry_(registry),
         compute_(compute),
         limits_(options.session_limits()),
         caller_(std::move(caller)),
+        admission_(admission),
         active_sessions_(active_sessions) {
     StartRead(&request_);
   }
@@ -94,8 +96,8 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
     // after done; wait for them so their writes cannot race deletion.
     std::unique_lock<std::mutex> lock(mutex_);
     tasks_idle_.wait(lock, [this] { return outstanding_ == 0; });
+    ReleaseSlotLocked();
     lock.unlock();
-    active_sessions_->fetch_sub(1);
     delete this;
   }
 
@@ -319,11 +321,14 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
   Status SubmitLocked(Work work, bool laser) {
     ++outstanding_;
     const Status s = compute_->TrySubmit([this, work = std::move(work), laser] {
+      // A cancelled, expired or failed session's queued work is skipped.
+      const auto started = Clock::now();
       Result<std::optional<categorize::Distribution>> r =
           cancelled_flag() ? Result<std::optional<categorize::Distribution>>(
                                  CancelledError("session cancelled"))
                            : work();
       std::lock_guard<std::mutex> lock(mutex_);
+      compute_s_ += std::chrono::duration<double>(Clock::now() - started).count();
       if (!r.ok()) {
         FinishLocked(ToGrpcStatus(r.status()));
       } else if (r->has_value()) {
@@ -404,14 +409,28 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
   void FinishLocked(const grpc::Status& status) {
     if (finished_) return;
     finished_ = true;
+    // The slot is free as soon as the client can see the end: a client that
+    // opens its next session at once must not find this one still counted.
+    // Tasks still queued for it are skipped when they reach a thread.
+    ReleaseSlotLocked();
     Finish(status);
+  }
+
+  void ReleaseSlotLocked() {
+    if (slot_released_) return;
+    slot_released_ = true;
+    active_sessions_->fetch_sub(1);
+    if (admission_ != nullptr) admission_->Done(final_sent_, compute_s_);
   }
 
   DictionaryRegistry* registry_;
   ThreadPool* compute_;
   const v1::SessionLimits& limits_;  // lives in the server's options
   const Caller caller_;
+  SessionAdmission* const admission_;        // admitted by NewSessionReactor (may be null)
   std::atomic<int>* const active_sessions_;  // counted in by NewSessionReactor
+  bool slot_released_ = false;               // guarded by mutex_
+  double compute_s_ = 0;                     // task time spent on this session
   v1::SessionRequest request_;  // the read in flight
 
   std::mutex mutex_;  // guards everything below
@@ -448,8 +467,9 @@ void FillCategorization(const categorize::RoomAnswer& answer, const CategorySet&
 }
 
 grpc::ServerBidiReactor<v1::SessionRequest, v1::SessionUpdate>* NewSessionReactor(
-    grpc::CallbackServerContext*, DictionaryRegistry* registry, ThreadPool* compute,
-    const v1::ServerOptions& options, Caller caller, std::atomic<int>* active_sessions) {
+    grpc::CallbackServerContext* ctx, DictionaryRegistry* registry, ThreadPool* compute,
+    SessionAdmission* admission, const v1::ServerOptions& options, Caller caller,
+    std::atomic<int>* active_sessions) {
   const int limit = options.session_limits().max_active_sessions();
   // Count in first, then check, so two racing calls cannot both take the
   // last slot.
@@ -460,7 +480,19 @@ grpc::ServerBidiReactor<v1::SessionRequest, v1::SessionUpdate>* NewSessionReacto
                      "roomcatd has " + std::to_string(limit) +
                          " open sessions (session_limits.max_active_sessions): retry later"));
   }
-  return new SessionReactor(registry, compute, options, std::move(caller), active_sessions);
+  if (admission != nullptr) {
+    const auto deadline = ctx->deadline();
+    const double remaining_s =
+        deadline == std::chrono::system_clock::time_point::max()
+            ? INFINITY
+            : std::chrono::duration<double>(deadline - std::chrono::system_clock::now()).count();
+    if (Status s = admission->Admit(remaining_s); !s.ok()) {
+      active_sessions->fetch_sub(1);
+      return new RejectedBidiReactor<v1::SessionRequest, v1::SessionUpdate>(ToGrpcStatus(s));
+    }
+  }
+  return new SessionReactor(registry, compute, admission, options, std::move(caller),
+                            active_sessions);
 }
 
 }  // namespace roomcat::server

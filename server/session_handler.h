@@ -19,6 +19,7 @@
 #include "core/common/thread_pool.h"
 #include "roomcat/v1/options.pb.h"
 #include "roomcat/v1/service.grpc.pb.h"
+#include "server/admission.h"
 #include "server/auth.h"
 #include "server/dictionary_registry.h"
 
@@ -26,7 +27,8 @@ namespace roomcat::server {
 
 grpc::ServerBidiReactor<v1::SessionRequest, v1::SessionUpdate>* NewSessionReactor(
     grpc::CallbackServerContext* ctx, DictionaryRegistry* registry, ThreadPool* compute,
-    const v1::ServerOptions& options, Caller caller, std::atomic<int>* active_sessions);
+    SessionAdmission* admission, const v1::ServerOptions& options, Caller caller,
+    std::atomic<int>* active_sessions);
 
 // Fills a Categorization from a room answer (shared with the one-shot RPC).
 void FillCategorization(const categorize::RoomAnswer& answer, const CategorySet& categories,

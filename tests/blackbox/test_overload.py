@@ -75,9 +75,10 @@ laser {{ tour_length: 40 }}
         for code, text in seen:
             self.assertIn(code, allowed, f"{code.name}: {text!r}")
             if code == grpc.StatusCode.RESOURCE_EXHAUSTED:
-                # README: "at capacity: retry later" (the server says "roomcatd is at
-                # capacity (compute queue full): retry later"), or a session limit.
-                capacity = "at capacity" in text and "retry later" in text
+                # README: "at capacity (compute queue full): retry later", admission
+                # ("at capacity", the estimate, "retry in N s" or "retry in a few
+                # seconds"), or a session limit.
+                capacity = "at capacity" in text and ("retry later" in text or "retry in" in text)
                 limit = "max_active_sessions" in text
                 self.assertTrue(capacity or limit, f"RESOURCE_EXHAUSTED names no limit: {text!r}")
         counts = {}
