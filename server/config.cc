@@ -272,17 +272,55 @@ Status ValidateServerOptions(const v1::ServerOptions& o) {
   });
 }
 
+namespace {
+
+// "LINE:COLUMN" (1-based) where the config set `path` ("laser_weight",
+// "learning.batch_size"); "" when it was not set in the text (a default, or
+// an override such as --listen).
+std::string FieldLine(const pb::TextFormat::ParseInfoTree& tree, const std::string& path) {
+  const pb::Descriptor* type = v1::ServerOptions::descriptor();
+  const pb::TextFormat::ParseInfoTree* node = &tree;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t dot = path.find('.', start);
+    const std::string name = path.substr(start, dot == std::string::npos ? std::string::npos
+                                                                          : dot - start);
+    const pb::FieldDescriptor* field = type->FindFieldByName(name);
+    if (field == nullptr || field->is_repeated()) return "";
+    if (dot == std::string::npos) {
+      const pb::TextFormat::ParseLocation at = node->GetLocation(field, -1);
+      if (at.line < 0) return "";
+      return std::to_string(at.line + 1) + ":" + std::to_string(at.column + 1);
+    }
+    if (field->message_type() == nullptr) return "";
+    node = node->GetTreeForNested(field, -1);
+    if (node == nullptr) return "";
+    type = field->message_type();
+    start = dot + 1;
+  }
+}
+
+}  // namespace
+
 Result<v1::ServerOptions> ParseServerOptions(std::string_view text, std::string_view source) {
   v1::ServerOptions options;
   pb::TextFormat::Parser parser;
   CollectErrors errors(source, text);
   parser.RecordErrorsTo(&errors);
+  pb::TextFormat::ParseInfoTree locations;
+  parser.WriteLocationsTo(&locations);
   if (!parser.ParseFromString(std::string(text), &options)) {
     return InvalidArgumentError("invalid config: " +
                                 (errors.text().empty() ? std::string(source) : errors.text()));
   }
   ApplyDefaults(&options);
-  RC_RETURN_IF_ERROR(ValidateServerOptions(options).WithContext(std::string(source)));
+  if (Status s = ValidateServerOptions(options); !s.ok()) {
+    // "learning.batch_size must be …": name the line the field was set on.
+    const std::string message(s.message());
+    const std::string where = FieldLine(locations, message.substr(0, message.find(' ')));
+    return Status(s.code(), std::string(source) + (where.empty() ? "" : ":" + where) + ": " +
+                                message);
+  }
   return options;
 }
 

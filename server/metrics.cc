@@ -67,7 +67,12 @@ class MetricsInterceptor : public grpc::experimental::Interceptor {
   int Outcome(grpc::StatusCode sent) const {
     if (context_ == nullptr || !context_->IsCancelled()) return sent;
     if (sent == grpc::StatusCode::DEADLINE_EXCEEDED) return sent;
-    return std::chrono::system_clock::now() >= context_->deadline()
+    // The client's clock runs out first: its deadline is its send time plus
+    // the timeout, ours the arrival time plus the timeout, so its cancel
+    // reaches us a transit time before our deadline. A cancel that close to
+    // the deadline (kDeadlineSlack) is the deadline's.
+    constexpr auto kDeadlineSlack = std::chrono::milliseconds(200);
+    return std::chrono::system_clock::now() + kDeadlineSlack >= context_->deadline()
                ? grpc::StatusCode::DEADLINE_EXCEEDED
                : grpc::StatusCode::CANCELLED;
   }

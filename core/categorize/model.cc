@@ -11,6 +11,7 @@
 #include "core/common/options.h"
 #include "core/laser/vocabulary_proto.h"
 #include "core/lmvg/lmvg_proto.h"
+#include "core/vision/image_intake.h"
 #include "core/vision/sensor_image_adapter.h"
 #include "roomcat/v1/vocabulary.pb.h"
 
@@ -439,7 +440,12 @@ Result<Distribution> ModelRuntime::LaserVote(const lmvg::Graph& graph) const {
 
 Result<Distribution> ModelRuntime::VisionVote(const sensor::Image& image) const {
   const int k = num_categories();
-  if (!vision_) return Distribution::Unavailable(k);
+  if (!vision_) {
+    // No vision modality: nothing votes, but a corrupt image is still bad
+    // input (README "Bad input"), whichever dictionary is active.
+    RC_RETURN_IF_ERROR(vision::DecodeToBgr(vision::ViewOf(image)).status());
+    return Distribution::Unavailable(k);
+  }
   RC_ASSIGN_OR_RETURN(vision::VisionParts parts, vision_->Extract(vision::ViewOf(image)));
   RC_ASSIGN_OR_RETURN(std::vector<double> p,
                       vision::CategorizeImage(parts.features, model_->vision));
@@ -492,12 +498,11 @@ Result<RoomAnswer> CategorizeSession(const ModelRuntime& runtime,
     RC_ASSIGN_OR_RETURN(Distribution d, runtime.LaserVote(t.graph));
     votes.AddLaser(d);
   }
-  if (runtime.model().has_vision()) {
-    for (std::size_t i = 0; i < session.images.size(); ++i) {
-      auto d = runtime.VisionVote(session.images[i]);
-      if (!d.ok()) return d.status().WithContext("image " + std::to_string(i));
-      votes.AddVision(*d);
-    }
+  for (std::size_t i = 0; i < session.images.size(); ++i) {
+    // Without a vision modality the image is only checked (VisionVote).
+    auto d = runtime.VisionVote(session.images[i]);
+    if (!d.ok()) return d.status().WithContext("image " + std::to_string(i));
+    if (runtime.model().has_vision()) votes.AddVision(*d);
   }
   return votes.Answer(runtime);
 }

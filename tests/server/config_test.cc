@@ -236,3 +236,24 @@ TEST(ConfigTest, PrintedConfigParsesBackIdentically) {
 
 }  // namespace
 }  // namespace roomcat::server
+
+namespace roomcat::server {
+namespace {
+
+// README: "config: unknown field, wrong type, out-of-range value → file,
+// line, field" — the range check names the line too.
+TEST(ConfigTest, AnOutOfRangeValueNamesItsFileLineAndField) {
+  auto top = ParseServerOptions("listen_address: \"127.0.0.1:0\"\nlaser_weight: 1.5\n", "r.conf");
+  ASSERT_FALSE(top.ok());
+  EXPECT_NE(top.status().message().find("r.conf:2:1: laser_weight must be in [0, 1]"),
+            std::string::npos)
+      << top.status().message();
+  auto nested = ParseServerOptions("session_limits {\n  max_scans: 0\n}\n", "r.conf");
+  ASSERT_FALSE(nested.ok());
+  EXPECT_NE(nested.status().message().find("r.conf:2:3: session_limits.max_scans"),
+            std::string::npos)
+      << nested.status().message();
+}
+
+}  // namespace
+}  // namespace roomcat::server
