@@ -45,11 +45,14 @@ using categorize::Distribution;
 constexpr char kUsage[] =
     "usage: roomcat eval --experiment service --dataset DIR --out DIR [--folds flat:K]\n"
     "                    [--fold-seed S] [--vision-model builtin|yolo|FILE ...]\n"
-    "                    [--max-images-per-room N] [--threads T] [--roomcatd PATH]\n"
+    "                    [--max-images-per-room N] [--max-images M] [--threads T]\n"
+    "                    [--roomcatd PATH]\n"
     "  Per fold (default 5 folds by flat): trains a dictionary as `roomcat train`\n"
     "  does, starts a roomcatd on loopback with a fresh store (--roomcatd, default\n"
     "  the one built beside this roomcat, or $ROOMCATD), imports and activates\n"
-    "  it, and streams every test room through the Session RPC. Writes\n"
+    "  it, and streams every test room through the Session RPC (its first M\n"
+    "  images with --max-images, else all; --max-images-per-room N: what\n"
+    "  training uses, as roomcat train's flag). Writes\n"
     "  report.md (Msr / Acc / Std of laser, vision and fused, through the wire\n"
     "  and in process) and predictions.tsv to --out.\n";
 
@@ -59,6 +62,7 @@ struct Args {
   uint64_t fold_seed = 1;
   VisionModelArgs vision;
   long max_images_per_room = -1;
+  long max_images = -1;  // images streamed per test room (-1: all)
   long threads = 2;
 };
 
@@ -94,6 +98,10 @@ Result<Args> Parse(const std::vector<std::string>& args) {
     } else if (f == "--max-images-per-room") {
       if (!ParseNumber(v, &a.max_images_per_room) || a.max_images_per_room < 0) {
         return InvalidArgumentError("--max-images-per-room " + v + ": a whole number >= 0");
+      }
+    } else if (f == "--max-images") {
+      if (!ParseNumber(v, &a.max_images) || a.max_images < 0) {
+        return InvalidArgumentError("--max-images " + v + ": a whole number >= 0");
       }
     } else if (f == "--threads") {
       if (!ParseNumber(v, &a.threads) || a.threads < 1) {
@@ -394,7 +402,10 @@ int RunServiceEval(const std::vector<std::string>& argv) {
     ProgressBar sbar(name + ": streaming " + std::to_string(fold.test.size()) + " rooms");
     const auto t1 = Clock::now();
     for (std::size_t t = 0; t < fold.test.size(); ++t) {
-      const sim::DatasetRoom& room = rooms[fold.test[t]];
+      sim::DatasetRoom& room = rooms[fold.test[t]];
+      if (args.max_images >= 0 && static_cast<long>(room.session.images.size()) > args.max_images) {
+        room.session.images.resize(static_cast<std::size_t>(args.max_images));  // as categorize --max-images
+      }
       v1::RecordedSession recorded = sensor::ToProto(room.session);
       recorded.mutable_start()->clear_category();  // the server must not see the answer
       auto wire = (*client)->StreamSession(recorded);
@@ -443,7 +454,10 @@ int RunServiceEval(const std::vector<std::string>& argv) {
              : std::string())
      << "), served by a fresh roomcatd per fold with no config but compute_threads"
      << (features->dnn.model_path.empty() ? "" : " and the vision model files")
-     << "; every test room streamed whole through `Session`, all its images.\n\n"
+     << "; every test room streamed whole through `Session`, "
+     << (args.max_images >= 0 ? "its first " + std::to_string(args.max_images) + " images"
+                              : std::string("all its images"))
+     << ".\n\n"
      << "| answer | Msr | Acc | Std |";
   for (int c = 0; c < k; ++c) md << " " << categories.abbrev(c) << " |";
   md << "\n|---|---|---|---|";

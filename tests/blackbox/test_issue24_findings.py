@@ -96,11 +96,24 @@ class StartupFindings(BlackBoxTest):
         self.assertEqual(rc, 2, f"stdout {out!r} stderr {err[-2000:]!r}")
         self.assertIn(victim, err)
 
-    def test_an_altered_inactive_dictionary_exits_2(self):
+    def test_an_altered_inactive_dictionary_is_found_and_never_served(self):
+        # The store stays usable (the active version is intact), so roomcatd
+        # starts; the full check finds the damage, and activating the damaged
+        # version is refused without touching what is active (docs/spec.md §12).
         db, victim = self._store_with_altered_dictionary(alter_active=False)
-        rc, out, err = self.run_on(db)
+        rc, out, err = bb.run_roomcatd(["--db", db, "--check-store"], timeout=60)
         self.assertEqual(rc, 2, f"stdout {out!r} stderr {err[-2000:]!r}")
-        self.assertIn(victim, err)
+        self.assertIn(victim, out + err)
+        s = self.start(db=db)
+        before = s.stub.GetServerInfo(bb.service_pb2.GetServerInfoRequest(),
+                                      timeout=bb.RPC_TIMEOUT).active_dictionary
+        err = self.call_error(s.stub.ActivateDictionary,
+                              bb.service_pb2.ActivateDictionaryRequest(version=victim),
+                              timeout=bb.RPC_TIMEOUT)
+        self.assertRpcError(err, grpc.StatusCode.DATA_LOSS, victim)
+        after = s.stub.GetServerInfo(bb.service_pb2.GetServerInfoRequest(),
+                                     timeout=bb.RPC_TIMEOUT).active_dictionary
+        self.assertEqual(after, before)
 
     def test_print_config_does_not_print_tokens(self):
         conf = self.work.write("tokens.conf", """
