@@ -6,6 +6,7 @@ add_library(roomcat_server_lib
   config.cc
   dictionary_handlers.cc
   dictionary_registry.cc
+  fair_queue.cc
   follower.cc
   metrics.cc
   reflection_v1.cc

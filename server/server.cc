@@ -73,6 +73,7 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
   RC_RETURN_IF_ERROR(pool_options.Validate());
   self->compute_ = std::make_unique<ThreadPool>(pool_options);
   self->admission_ = std::make_unique<SessionAdmission>(self->compute_->num_threads());
+  self->fair_ = std::make_unique<FairQueue>(self->compute_.get());
   const categorize::RuntimeOptions runtime = RuntimeOptionsFrom(options);
   RC_RETURN_IF_ERROR(runtime.Validate().WithContext("config"));
   self->registry_ = std::make_unique<DictionaryRegistry>(self->dictionaries_.get(), runtime,

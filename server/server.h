@@ -83,6 +83,7 @@ class RoomcatServer : public ServiceContext {
   const Authenticator* Auth() const override { return auth_.get(); }
   std::atomic<int>* ActiveSessions() const override { return &active_sessions_; }
   SessionAdmission* Admission() const override { return admission_.get(); }
+  FairQueue* Fair() const override { return fair_.get(); }
   Follower* Following() const override { return follower_.get(); }
 
  private:
@@ -102,6 +103,7 @@ class RoomcatServer : public ServiceContext {
   std::unique_ptr<RoomCategorizerService> service_;
   mutable std::atomic<int> active_sessions_{0};
   std::unique_ptr<SessionAdmission> admission_;
+  std::unique_ptr<FairQueue> fair_;
   std::unique_ptr<ReflectionV1Service> reflection_v1_;  // grpc.reflection.v1
   // Before server_: the interceptors it runs point at it.
   std::unique_ptr<ServerMetrics> metrics_;

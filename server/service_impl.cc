@@ -42,7 +42,7 @@ grpc::ServerBidiReactor<v1::SessionRequest, v1::SessionUpdate>*
 RoomCategorizerService::Session(grpc::CallbackServerContext* ctx) {
   auto caller = context_->Auth()->Authenticate(*ctx);
   if (!caller.ok()) return new RejectedBidiReactor<v1::SessionRequest, v1::SessionUpdate>(ToGrpcStatus(caller.status()));
-  return NewSessionReactor(ctx, context_->Registry(), context_->Compute(), context_->Admission(),
+  return NewSessionReactor(ctx, context_->Registry(), context_->Fair(), context_->Admission(),
                            context_->Options(),
                            std::move(*caller), context_->ActiveSessions());
 }

@@ -13,6 +13,7 @@
 #include "roomcat/v1/options.pb.h"
 #include "roomcat/v1/service.grpc.pb.h"
 #include "server/admission.h"
+#include "server/fair_queue.h"
 #include "server/auth.h"
 #include "server/dictionary_registry.h"
 #include "server/follower.h"
@@ -37,6 +38,8 @@ class ServiceContext {
   virtual std::atomic<int>* ActiveSessions() const = 0;
   // Sessions admitted by the compute they will need (server/admission.h).
   virtual SessionAdmission* Admission() const = 0;
+  // Sessions' compute tasks, shared fairly across robots (server/fair_queue.h).
+  virtual FairQueue* Fair() const = 0;
   // Follow mode only (else null): told when a labelled session was stored.
   virtual Follower* Following() const = 0;
 };

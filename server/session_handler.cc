@@ -36,7 +36,7 @@ struct PendingImage {
 
 class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::SessionUpdate> {
  public:
-  SessionReactor(DictionaryRegistry* registry, ThreadPool* compute, SessionAdmission* admission,
+  SessionReactor(DictionaryRegistry* registry, FairQueue* compute, SessionAdmission* admission,
                  const v1::ServerOptions& options, Caller caller,
                  std::atomic<int>* active_sessions)
       : registry_(registry),
@@ -320,7 +320,8 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
 
   Status SubmitLocked(Work work, bool laser) {
     ++outstanding_;
-    const Status s = compute_->TrySubmit([this, work = std::move(work), laser] {
+    // Queued per robot: threads take the robots' tasks in turn (fair share).
+    const Status s = compute_->Submit(session_.robot_id, [this, work = std::move(work), laser] {
       // A cancelled, expired or failed session's queued work is skipped.
       const auto started = Clock::now();
       Result<std::optional<categorize::Distribution>> r =
@@ -424,7 +425,7 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
   }
 
   DictionaryRegistry* registry_;
-  ThreadPool* compute_;
+  FairQueue* compute_;
   const v1::SessionLimits& limits_;  // lives in the server's options
   const Caller caller_;
   SessionAdmission* const admission_;        // admitted by NewSessionReactor (may be null)
@@ -467,7 +468,7 @@ void FillCategorization(const categorize::RoomAnswer& answer, const CategorySet&
 }
 
 grpc::ServerBidiReactor<v1::SessionRequest, v1::SessionUpdate>* NewSessionReactor(
-    grpc::CallbackServerContext* ctx, DictionaryRegistry* registry, ThreadPool* compute,
+    grpc::CallbackServerContext* ctx, DictionaryRegistry* registry, FairQueue* compute,
     SessionAdmission* admission, const v1::ServerOptions& options, Caller caller,
     std::atomic<int>* active_sessions) {
   const int limit = options.session_limits().max_active_sessions();

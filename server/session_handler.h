@@ -20,13 +20,14 @@
 #include "roomcat/v1/options.pb.h"
 #include "roomcat/v1/service.grpc.pb.h"
 #include "server/admission.h"
+#include "server/fair_queue.h"
 #include "server/auth.h"
 #include "server/dictionary_registry.h"
 
 namespace roomcat::server {
 
 grpc::ServerBidiReactor<v1::SessionRequest, v1::SessionUpdate>* NewSessionReactor(
-    grpc::CallbackServerContext* ctx, DictionaryRegistry* registry, ThreadPool* compute,
+    grpc::CallbackServerContext* ctx, DictionaryRegistry* registry, FairQueue* compute,
     SessionAdmission* admission, const v1::ServerOptions& options, Caller caller,
     std::atomic<int>* active_sessions);
 
