@@ -47,7 +47,11 @@ root=$(git -C "$root" rev-parse --show-toplevel 2>/dev/null) || {
 parent=$(dirname "$root")
 
 patterns=(-e "$root" -e /work/ -e /root/)
-case "$parent" in /|/tmp|/var/tmp) ;; *) patterns+=(-e "$parent/") ;; esac
+# The folder holding the checkout (notes folders beside it), unless it is a
+# single top-level name such as /src or /opt: "/src/" also occurs inside
+# relative paths (imgproc/src/...), and the checkout's own path is matched
+# above anyway.
+case "$parent" in /tmp/* | /var/tmp/* | /*/*) patterns+=(-e "$parent/") ;; esac
 case "${HOME:-/}" in /|/tmp|/var/tmp) ;; *) patterns+=(-e "${HOME%/}/") ;; esac
 
 found=0
