@@ -402,18 +402,22 @@ int RunServiceEval(const std::vector<std::string>& argv) {
     ProgressBar sbar(name + ": streaming " + std::to_string(fold.test.size()) + " rooms");
     const auto t1 = Clock::now();
     for (std::size_t t = 0; t < fold.test.size(); ++t) {
-      sim::DatasetRoom& room = rooms[fold.test[t]];
-      if (args.max_images >= 0 && static_cast<long>(room.session.images.size()) > args.max_images) {
-        room.session.images.resize(static_cast<std::size_t>(args.max_images));  // as categorize --max-images
+      const sim::DatasetRoom& room = rooms[fold.test[t]];
+      // The streamed copy keeps its first M images (as categorize
+      // --max-images); the room itself stays whole for the other folds'
+      // training.
+      sensor::RoomSession sent = room.session;
+      if (args.max_images >= 0 && static_cast<long>(sent.images.size()) > args.max_images) {
+        sent.images.resize(static_cast<std::size_t>(args.max_images));
       }
-      v1::RecordedSession recorded = sensor::ToProto(room.session);
+      v1::RecordedSession recorded = sensor::ToProto(sent);
       recorded.mutable_start()->clear_category();  // the server must not see the answer
       auto wire = (*client)->StreamSession(recorded);
       if (!wire.ok()) {
         return fail(with_log(wire.status().WithContext("room " + room.metadata.room_id() +
                                                        ((*server)->Alive() ? "" : " (roomcatd died)"))));
       }
-      auto local = categorize::CategorizeSession(**runtime, room.session);
+      auto local = categorize::CategorizeSession(**runtime, sent);
       if (!local.ok()) return fail(local.status().WithContext(name + ", room " + room.metadata.room_id()));
       RoomResult rr;
       rr.fold = static_cast<int>(f);

@@ -99,11 +99,13 @@ class RoomcatServer : public ServiceContext {
   std::unique_ptr<Retrainer> retrainer_;
   std::unique_ptr<Follower> follower_;
   std::unique_ptr<Authenticator> auth_;
+  // Declared before the pool, so destroyed after it: the pool's last queued
+  // tasks run through the fair queue.
+  std::unique_ptr<FairQueue> fair_;
   std::unique_ptr<ThreadPool> compute_;
   std::unique_ptr<RoomCategorizerService> service_;
   mutable std::atomic<int> active_sessions_{0};
   std::unique_ptr<SessionAdmission> admission_;
-  std::unique_ptr<FairQueue> fair_;
   std::unique_ptr<ReflectionV1Service> reflection_v1_;  // grpc.reflection.v1
   // Before server_: the interceptors it runs point at it.
   std::unique_ptr<ServerMetrics> metrics_;
