@@ -3,6 +3,7 @@ roomcat_core_library(roomcat_core_common
     categories.cc
     logging.cc
     status.cc
+    subprocess.cc
     thread_pool.cc
   DEPS
     spdlog::spdlog

@@ -1,21 +1,22 @@
 #ifndef ROOMCAT_TESTS_TESTING_SUBPROCESS_H_
 #define ROOMCAT_TESTS_TESTING_SUBPROCESS_H_
 
-// Running the project's own binaries from tests (CLI, roomcatd).
+// Running the project's own binaries from tests (CLI, roomcatd): the
+// core/common/subprocess.h child processes, with a test's failure handling
+// (a process that cannot be started throws, which fails the test).
 
 #include <sys/types.h>
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "core/common/subprocess.h"
+
 namespace roomcat::testing {
 
-struct ProcessResult {
-  int exit_code = -1;  // -1 when killed by a signal or timed out
-  std::string out;
-  std::string err;
-};
+using ::roomcat::ProcessResult;
 
 // Runs `argv` to completion (killed after `timeout_s`), capturing output.
 ProcessResult RunProcess(const std::vector<std::string>& argv, double timeout_s = 60);
@@ -25,22 +26,14 @@ ProcessResult RunProcess(const std::vector<std::string>& argv, double timeout_s 
 class ChildProcess {
  public:
   explicit ChildProcess(const std::vector<std::string>& argv);
-  ~ChildProcess();
-  ChildProcess(const ChildProcess&) = delete;
-  ChildProcess& operator=(const ChildProcess&) = delete;
 
-  // The next stdout line, or nullopt on EOF / timeout.
-  std::optional<std::string> ReadLine(double timeout_s);
-  void Signal(int sig);
-  // Waits for exit; returns the exit code, or -1 if it was killed by a signal
-  // or did not exit within `timeout_s` (then it is killed).
-  int Wait(double timeout_s);
-  pid_t pid() const { return pid_; }
+  std::optional<std::string> ReadLine(double timeout_s) { return child_->ReadLine(timeout_s); }
+  void Signal(int sig) { child_->Signal(sig); }
+  int Wait(double timeout_s) { return child_->Wait(timeout_s); }
+  pid_t pid() const { return child_->pid(); }
 
  private:
-  pid_t pid_ = -1;
-  int stdout_fd_ = -1;
-  std::string buffer_;
+  std::unique_ptr<::roomcat::ChildProcess> child_;
 };
 
 }  // namespace roomcat::testing
