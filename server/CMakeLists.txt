@@ -8,6 +8,7 @@ add_library(roomcat_server_lib
   dictionary_registry.cc
   fair_queue.cc
   follower.cc
+  memory_trimmer.cc
   metrics.cc
   reflection_v1.cc
   server.cc

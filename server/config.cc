@@ -9,6 +9,7 @@
 #include <google/protobuf/text_format.h>
 
 #include "core/categorize/distribution.h"
+#include "core/categorize/model.h"
 #include "core/categorize/trainer.h"
 #include "core/common/categories.h"
 #include "core/common/options.h"
@@ -78,6 +79,7 @@ void ApplyDefaults(v1::ServerOptions* o) {
   if (!o->has_max_queued_tasks()) o->set_max_queued_tasks(256);
   if (!o->has_default_deadline_s()) o->set_default_deadline_s(300);
   if (!o->has_shutdown_grace_s()) o->set_shutdown_grace_s(10);
+  if (!o->has_idle_memory_trim_s()) o->set_idle_memory_trim_s(10);
   if (!o->has_metrics_address()) o->set_metrics_address("");
   if (!o->has_export_chunk_bytes()) o->set_export_chunk_bytes(1 << 20);
   if (!o->has_max_message_bytes()) o->set_max_message_bytes(64ll << 20);
@@ -219,6 +221,22 @@ Status ValidateServerOptions(const v1::ServerOptions& o) {
     return InvalidArgumentError("tls.cert_path and tls.key_path must be set together");
   }
   RC_RETURN_IF_ERROR(ValidateAuthOptions(o.auth()));
+  if (o.vision().has_feature_config()) {
+    const auto& c = o.vision().feature_config();
+    if (o.vision().model_path().empty()) {
+      return InvalidArgumentError("vision.feature_config needs vision.model_path (the CNN it describes)");
+    }
+    if (!o.vision().output_layer().empty() && !c.output_layer().empty() &&
+        o.vision().output_layer() != c.output_layer()) {
+      return InvalidArgumentError("vision.output_layer '" + o.vision().output_layer() +
+                                  "' and vision.feature_config.output_layer '" + c.output_layer() +
+                                  "' disagree: set one");
+    }
+    v1::VisionFeatureConfig named = c;
+    named.set_model_file(o.vision().model_path());
+    RC_RETURN_IF_ERROR(
+        categorize::FeatureConfigFromProto(named, "vision.feature_config").status());
+  }
   if (o.upstream_address() == o.listen_address()) {
     return InvalidArgumentError("upstream_address is this server's own listen_address");
   }
@@ -236,6 +254,7 @@ Status ValidateServerOptions(const v1::ServerOptions& o) {
       CheckMin("max_queued_tasks", o.max_queued_tasks(), 1),
       CheckPositive("default_deadline_s", o.default_deadline_s()),
       CheckMin("shutdown_grace_s", o.shutdown_grace_s(), 0),
+      CheckMin("idle_memory_trim_s", o.idle_memory_trim_s(), 0),
       CheckMin("export_chunk_bytes", o.export_chunk_bytes(), 1024),
       CheckMin("max_message_bytes", static_cast<double>(o.max_message_bytes()), 1 << 20),
       CheckRange("laser_weight", o.laser_weight(), 0, 1),
@@ -355,9 +374,17 @@ categorize::RuntimeOptions RuntimeOptionsFrom(const v1::ServerOptions& o) {
   r.vision.filter.min_diagonal_fraction = o.vision().min_diagonal_fraction();
   r.vision.filter.min_side_ratio = o.vision().min_side_ratio();
   r.vision.filter.max_overlap_fraction = o.vision().max_overlap();
+  if (o.vision().has_feature_config()) {
+    // Validated by ValidateServerOptions.
+    v1::VisionFeatureConfig named = o.vision().feature_config();
+    named.set_model_file(o.vision().model_path());
+    if (auto c = categorize::FeatureConfigFromProto(named, "vision.feature_config"); c.ok()) {
+      r.features.dnn = *c;
+    }
+  }
   r.features.dnn.model_path = o.vision().model_path();
   r.features.dnn.config_path = o.vision().model_config_path();
-  r.features.dnn.output_layer = o.vision().output_layer();
+  if (!o.vision().output_layer().empty()) r.features.dnn.output_layer = o.vision().output_layer();
   return r;
 }
 

@@ -81,7 +81,8 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
   const categorize::TrainerOptions trainer = TrainerOptionsFrom(options);
   RC_RETURN_IF_ERROR(trainer.Validate().WithContext("config"));
   self->retrainer_ = std::make_unique<Retrainer>(self->training_.get(), self->registry_.get(),
-                                                 trainer, self->compute_.get());
+                                                 trainer, self->compute_.get(),
+                                                 options.vision().has_feature_config());
   RC_RETURN_IF_ERROR(self->registry_->LoadActiveFromStore().WithContext(
       "store " + options.database_path()));
   log->info("store {} open (active dictionary: {})", options.database_path(),
@@ -148,6 +149,9 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
   if (self->follower_) {
     RC_RETURN_IF_ERROR(self->follower_->Start().WithContext("upstream_address"));
   }
+  std::atomic<int>* open_sessions = &self->active_sessions_;
+  self->trimmer_ = std::make_unique<IdleMemoryTrimmer>(
+      options.idle_memory_trim_s(), [open_sessions] { return open_sessions->load() == 0; });
   return self;
 }
 
@@ -172,6 +176,7 @@ void RoomcatServer::Shutdown() {
     server_->GetHealthCheckService()->SetServingStatus(false);
     registry_->CloseAll();  // watch streams end instead of holding shutdown
     if (follower_) follower_->Shutdown();  // its imports need the registry
+    if (trimmer_) trimmer_->Shutdown();
     const auto deadline =
         std::chrono::system_clock::now() +
         std::chrono::milliseconds(static_cast<int64_t>(options_.shutdown_grace_s() * 1000));

@@ -19,6 +19,7 @@
 #include "roomcat/v1/options.pb.h"
 #include "server/reflection_v1.h"
 #include "server/dictionary_registry.h"
+#include "server/memory_trimmer.h"
 #include "server/metrics.h"
 #include "server/service_impl.h"
 #include "storage/dictionary_store.h"
@@ -61,6 +62,8 @@ class RoomcatServer : public ServiceContext {
   int metrics_port() const { return metrics_ ? metrics_->port() : 0; }
   // Follow mode: the follower (tests read its stats); null when standalone.
   Follower* follower() const { return follower_.get(); }
+  // Heap trims done after idle periods (tests).
+  int memory_trims() const { return trimmer_ ? trimmer_->trims() : 0; }
 
   // An in-process channel to this server (tests, local tools).
   std::shared_ptr<grpc::Channel> InProcessChannel();
@@ -110,6 +113,7 @@ class RoomcatServer : public ServiceContext {
   // Before server_: the interceptors it runs point at it.
   std::unique_ptr<ServerMetrics> metrics_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<IdleMemoryTrimmer> trimmer_;  // after server_: stopped first
   int port_ = 0;
   std::once_flag shutdown_once_;
 };

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <deque>
+#include <filesystem>
 #include <map>
 
+#include "core/categorize/model.h"
 #include "core/common/clock.h"
 #include "core/common/logging.h"
 #include "core/sensor/sensor_proto.h"
@@ -360,12 +362,24 @@ grpc::ServerWriteReactor<v1::RetrainProgress>* Retrainer::NewReactor(
         progress(std::string(stage), 0.05 + 0.9 * f);
       };
       categorize::TrainingReport report;
+      categorize::TrainerOptions options = options_;
+      if (current == nullptr && active != nullptr && !features_configured_) {
+        // From scratch: describe images as the active version did, when it
+        // used the configured CNN (its input size, means, layer, pooling).
+        const auto& recorded = active->runtime->model().feature_config;
+        auto& dnn = options.runtime.features.dnn;
+        if (recorded && !dnn.model_path.empty() &&
+            std::filesystem::path(recorded->model_path).filename() ==
+                std::filesystem::path(dnn.model_path).filename()) {
+          dnn = categorize::RecordedWithLocalFiles(*recorded, dnn);
+        }
+      }
       RC_ASSIGN_OR_RETURN(
           categorize::RoomModel model,
           current != nullptr
-              ? categorize::UpdateModel(*current, rooms, options_, compute_, report_progress,
+              ? categorize::UpdateModel(*current, rooms, options, compute_, report_progress,
                                         &report, cancelled)
-              : categorize::TrainModel(rooms, categories, options_, compute_, report_progress,
+              : categorize::TrainModel(rooms, categories, options, compute_, report_progress,
                                        &report, cancelled));
       // Cancelled after the last check: still store nothing.
       if (cancelled()) return CancelledError("training cancelled");

@@ -32,9 +32,17 @@ grpc::ServerReadReactor<v1::SessionRequest>* NewUploadReactor(storage::TrainingS
 // or a shutdown stops the run at its next check; nothing is stored then.
 class Retrainer {
  public:
+  // `features_configured`: the config gave vision.feature_config, so a
+  // from-scratch run describes images with it; else it takes the active
+  // dictionary's when that was made with the configured model file.
   Retrainer(storage::TrainingStore* store, DictionaryRegistry* registry,
-            categorize::TrainerOptions options, ThreadPool* compute)
-      : store_(store), registry_(registry), options_(std::move(options)), compute_(compute) {}
+            categorize::TrainerOptions options, ThreadPool* compute,
+            bool features_configured = false)
+      : store_(store),
+        registry_(registry),
+        options_(std::move(options)),
+        compute_(compute),
+        features_configured_(features_configured) {}
   ~Retrainer() { Shutdown(); }
 
   grpc::ServerWriteReactor<v1::RetrainProgress>* NewReactor(const v1::RetrainRequest& request);
@@ -45,6 +53,7 @@ class Retrainer {
   DictionaryRegistry* registry_;
   const categorize::TrainerOptions options_;
   ThreadPool* compute_;
+  const bool features_configured_;
   std::mutex mutex_;
   std::thread worker_;       // guarded by mutex_
   bool running_ = false;     // guarded by mutex_

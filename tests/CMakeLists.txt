@@ -16,7 +16,8 @@ function(roomcat_add_test name)
 endfunction()
 
 if(ROOMCAT_BUILD_TESTS)
-  add_library(roomcat_testing testing/shared_data.cc testing/subprocess.cc testing/temp_dir.cc)
+  add_library(roomcat_testing testing/shared_data.cc testing/subprocess.cc testing/temp_dir.cc
+              testing/tiny_cnn.cc)
   roomcat_target_defaults(roomcat_testing)
   target_compile_definitions(roomcat_testing PRIVATE
       ROOMCAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -95,8 +95,10 @@ std::string FileNameOf(const std::string& path) {
   return path.empty() ? "" : std::filesystem::path(path).filename().string();
 }
 
-Result<vision::DnnExtractorOptions> FeatureConfigFromProto(const v1::VisionFeatureConfig& c) {
-  const std::string where = "dictionary feature_config";
+}  // namespace
+
+Result<vision::DnnExtractorOptions> FeatureConfigFromProto(const v1::VisionFeatureConfig& c,
+                                                           const std::string& where) {
   vision::DnnExtractorOptions o;
   o.model_path = c.model_file();
   o.config_path = c.config_file();
@@ -143,7 +145,15 @@ void FeatureConfigToProto(const vision::DnnExtractorOptions& o, v1::VisionFeatur
   c->set_l2_normalize(o.l2_normalize);
 }
 
-}  // namespace
+vision::DnnExtractorOptions RecordedWithLocalFiles(const vision::DnnExtractorOptions& recorded,
+                                                   const vision::DnnExtractorOptions& local) {
+  vision::DnnExtractorOptions out = recorded;
+  out.model_path = local.model_path;
+  out.config_path = local.config_path;
+  out.framework = local.framework;
+  out.batch_size = local.batch_size;
+  return out;
+}
 
 Result<RoomModel> ModelFromProto(const v1::Dictionary& d) {
   RoomModel m;
@@ -194,7 +204,8 @@ Result<RoomModel> ModelFromProto(const v1::Dictionary& d) {
   }
   m.feature_extractor = d.feature_extractor();
   if (d.has_feature_config()) {
-    RC_ASSIGN_OR_RETURN(m.feature_config, FeatureConfigFromProto(d.feature_config()));
+    RC_ASSIGN_OR_RETURN(m.feature_config,
+                        FeatureConfigFromProto(d.feature_config(), "dictionary feature_config"));
   }
   m.laser_weight = d.laser_weight();
   for (const auto& [name, value] :
@@ -394,12 +405,7 @@ Result<std::shared_ptr<const ModelRuntime>> ModelRuntime::Create(
                                          theirs + "'");
         }
       }
-      vision::DnnExtractorOptions merged = *recorded;
-      merged.model_path = features.dnn.model_path;
-      merged.config_path = features.dnn.config_path;
-      merged.framework = features.dnn.framework;
-      merged.batch_size = features.dnn.batch_size;
-      features.dnn = merged;
+      features.dnn = RecordedWithLocalFiles(*recorded, features.dnn);
     }
     RC_ASSIGN_OR_RETURN(auto extractor, vision::CreateFeatureExtractor(features));
     const int dim = rt->model_->vision.dimension();

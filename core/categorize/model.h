@@ -84,6 +84,16 @@ enum class LearnedUse { kOff, kIfLearned, kRequired };
 const char* LearnedUseName(LearnedUse u);  // "off" | "if learned" | "required"
 
 Result<RoomModel> ModelFromProto(const v1::Dictionary& dictionary);
+// The CNN options a dictionary records (Dictionary.feature_config), and back;
+// `where` names the message in errors. model_file / config_file are file
+// names only.
+Result<vision::DnnExtractorOptions> FeatureConfigFromProto(const v1::VisionFeatureConfig& c,
+                                                           const std::string& where);
+void FeatureConfigToProto(const vision::DnnExtractorOptions& o, v1::VisionFeatureConfig* c);
+// What a dictionary recorded of its CNN, with this machine's files (paths,
+// framework, batch size): how a server describes images for it.
+vision::DnnExtractorOptions RecordedWithLocalFiles(const vision::DnnExtractorOptions& recorded,
+                                                   const vision::DnnExtractorOptions& local);
 v1::Dictionary ModelToProto(const RoomModel& model);
 
 // What categorizing needs besides the model: matchers, the vision pipeline.

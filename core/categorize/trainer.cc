@@ -828,6 +828,7 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
   model.laser_weight = current.laser_weight;
   model.fusion = current.fusion;  // kept, as w is: docs/spec.md §10.1
   model.feature_extractor = current.feature_extractor;
+  model.feature_config = current.feature_config;  // the exemplars' CNN options stay theirs
   model.training_sessions = SessionIds(new_rooms, current.training_sessions);
 
   // Laser: the new rooms' LMVGs over the current vocabulary, stacked onto the
@@ -908,11 +909,18 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
     rep.laser_exemplars = static_cast<int>(model.laser_exemplars.size());
   }
 
-  // Vision: the new images' parts stacked onto the current exemplars.
+  // Vision: the new images' parts stacked onto the current exemplars,
+  // described as the current ones were (its recorded CNN options with this
+  // machine's model files: docs/spec.md §10.2), so the two stay comparable.
   run.Tell("vision parts", 0.6);
+  TrainerOptions extraction = options;
+  if (current.feature_config && !options.runtime.features.dnn.model_path.empty()) {
+    extraction.runtime.features.dnn =
+        RecordedWithLocalFiles(*current.feature_config, options.runtime.features.dnn);
+  }
   std::string extractor;
-  RC_ASSIGN_OR_RETURN(LabelledParts parts,
-                      ExtractVisionParts(new_rooms, options, pool, run, &extractor, 0.6, 0.85));
+  RC_ASSIGN_OR_RETURN(LabelledParts parts, ExtractVisionParts(new_rooms, extraction, pool, run,
+                                                              &extractor, 0.6, 0.85));
   rep.images = static_cast<int>(parts.image_features.size());
   rep.vision_parts = static_cast<int>(parts.vectors.size());
   if (!parts.vectors.empty()) {

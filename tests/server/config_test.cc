@@ -67,6 +67,40 @@ TEST(ConfigTest, WrongValueTypeIsAnError) {
       << o.status().ToString();
 }
 
+TEST(ConfigTest, AVisionFeatureConfigIsCheckedWhereTheConfigIsRead) {
+  const std::string cnn = "vision { model_path: \"m.weights\" ";
+  const std::string good =
+      "feature_config { input_width: 224 input_height: 224 mean: [0, 0, 0] scale: 1 "
+      "crop_mode: \"single\" }";
+  struct Case {
+    std::string text;
+    const char* says;
+  } cases[] = {
+      {"vision { " + good + " }", "vision.feature_config needs vision.model_path"},
+      {cnn + "output_layer: \"a\" feature_config { output_layer: \"b\" input_width: 1 "
+             "input_height: 1 mean: [0, 0, 0] scale: 1 crop_mode: \"single\" } }",
+       "disagree"},
+      {cnn + "feature_config { input_width: 224 input_height: 224 mean: [0, 0, 0] scale: 1 "
+             "crop_mode: \"five\" } }",
+       "vision.feature_config crop_mode 'five'"},
+      {cnn + "feature_config { input_width: 224 input_height: 224 mean: [0] scale: 1 "
+             "crop_mode: \"single\" } }",
+       "vision.feature_config has 1 mean values"},
+  };
+  for (const auto& c : cases) {
+    auto o = ParseServerOptions(c.text);
+    ASSERT_FALSE(o.ok()) << c.text;
+    EXPECT_EQ(o.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_NE(o.status().message().find(c.says), std::string::npos) << o.status().ToString();
+  }
+  auto o = ParseServerOptions(cnn + good + " }");
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  const auto runtime = RuntimeOptionsFrom(*o);
+  EXPECT_EQ(runtime.features.dnn.model_path, "m.weights");
+  EXPECT_EQ(runtime.features.dnn.input_width, 224);
+  EXPECT_DOUBLE_EQ(runtime.features.dnn.scale, 1.0);
+}
+
 TEST(ConfigTest, OutOfRangeValuesNameTheField) {
   struct Case {
     const char* text;

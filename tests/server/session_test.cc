@@ -20,6 +20,7 @@
 #include "storage/training_store.h"
 #include "tests/testing/procedural_rooms.h"
 #include "tests/testing/temp_dir.h"
+#include "tests/testing/tiny_cnn.h"
 
 namespace roomcat::server {
 namespace {
@@ -447,6 +448,84 @@ TEST_F(SessionTest, UploadedSessionsRetrainIntoANewActiveVersionAndSurviveRestar
   auto sessions = storage::NewSqliteTrainingStore(database->get())->ListSessions();
   ASSERT_TRUE(sessions.ok());
   EXPECT_EQ(sessions->size(), (rooms_->size() + 1) / 2);
+}
+
+// Stored content of a dictionary version (defined below).
+v1::Dictionary ExportedContent(client::RoomcatClient& c, const std::string& version);
+
+// A from-scratch Retrain on a store that holds no dictionary yet describes
+// images as vision.feature_config says (a CNN such as YOLO needs its own
+// input size: found through the wire by the incremental service
+// experiment); the next from-scratch run on a config without it keeps the
+// active version's.
+TEST_F(SessionTest, AFromScratchRetrainUsesTheConfiguredCnnPreparationThenKeepsIt) {
+  TempDir db;
+  const auto cnn = roomcat::testing::WriteTinyCnn(db.path());
+  const std::string files = "model_path: \"" + cnn.weights.string() + "\" model_config_path: \"" +
+                            cnn.config.string() + "\"";
+  const auto options = [&](const std::string& vision) {
+    auto o = ParseServerOptions("listen_address: \"127.0.0.1:0\"\ncompute_threads: 2\n"
+                                "laser { tour_length: 80 }\nvision { " + vision + " }\n");
+    EXPECT_TRUE(o.ok()) << o.status().ToString();
+    o->set_database_path((db / "roomcat.db").string());
+    return *o;
+  };
+  const auto retrain = [](client::RoomcatClient& c) {
+    v1::RetrainRequest request;
+    request.set_from_scratch(true);
+    request.set_activate(true);
+    return c.Retrain(request);
+  };
+  {
+    auto server = RoomcatServer::Start(options(
+        files + " feature_config { output_layer: \"conv_0\" input_width: 8 input_height: 8 "
+                "mean: [0, 0, 0] scale: 0.00392156862745098 swap_rb: true crop_mode: \"single\" "
+                "global_average_pool: true }"));
+    ASSERT_TRUE(server.ok()) << server.status().ToString();
+    client::RoomcatClient c((*server)->InProcessChannel(), {.deadline_s = 300});
+    for (std::size_t i = 0; i < rooms_->size(); i += 2) {
+      ASSERT_TRUE(c.UploadSession(sensor::ToProto((*rooms_)[i].session)).ok());
+    }
+    auto done = retrain(c);
+    ASSERT_TRUE(done.ok()) << done.status().ToString();
+    auto info = c.GetDictionary(done->new_version());
+    ASSERT_TRUE(info.ok()) << info.status().ToString();
+    const auto& f = info->parameters().feature_config();
+    EXPECT_EQ(f.model_file(), "tiny.weights");
+    EXPECT_EQ(f.output_layer(), "conv_0");
+    EXPECT_EQ(f.input_width(), 8);
+    EXPECT_EQ(f.input_height(), 8);
+    EXPECT_GT(info->vision_exemplars_per_category_size(), 0);
+    // The configured layer has two channels: the exemplars are 2-d.
+    const v1::Dictionary content = ExportedContent(c, done->new_version());
+    ASSERT_GT(content.vision_exemplars_size(), 0);
+    EXPECT_EQ(content.vision_exemplars(0).feature_size(), 2);
+  }
+  // The same CNN without feature_config (the extractor's default would be
+  // 227 x 227): an incremental run describes the new images as the active
+  // version's were and keeps its record; so does the next from-scratch run.
+  auto server = RoomcatServer::Start(options(files));
+  ASSERT_TRUE(server.ok()) << server.status().ToString();
+  client::RoomcatClient c((*server)->InProcessChannel(), {.deadline_s = 300});
+  for (std::size_t i = 1; i < rooms_->size(); i += 2) {
+    ASSERT_TRUE(c.UploadSession(sensor::ToProto((*rooms_)[i].session)).ok());
+  }
+  v1::RetrainRequest incremental;
+  incremental.set_activate(true);
+  auto grown = c.Retrain(incremental);
+  ASSERT_TRUE(grown.ok()) << grown.status().ToString();
+  auto grown_info = c.GetDictionary(grown->new_version());
+  ASSERT_TRUE(grown_info.ok()) << grown_info.status().ToString();
+  EXPECT_EQ(grown_info->parameters().feature_config().input_width(), 8);
+  EXPECT_EQ(grown_info->parameters().feature_config().output_layer(), "conv_0");
+  const v1::Dictionary grown_content = ExportedContent(c, grown->new_version());
+  for (const auto& e : grown_content.vision_exemplars()) EXPECT_EQ(e.feature_size(), 2);
+  auto done = retrain(c);
+  ASSERT_TRUE(done.ok()) << done.status().ToString();
+  auto info = c.GetDictionary(done->new_version());
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  EXPECT_EQ(info->parameters().feature_config().input_width(), 8);
+  EXPECT_EQ(info->parameters().feature_config().output_layer(), "conv_0");
 }
 
 // Stored content of a dictionary version.

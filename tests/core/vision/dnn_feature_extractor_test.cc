@@ -11,6 +11,7 @@
 #include "core/vision/feature_extractor.h"
 #include "tests/core/vision/synthetic_images.h"
 #include "tests/testing/temp_dir.h"
+#include "tests/testing/tiny_cnn.h"
 
 namespace roomcat::vision {
 namespace {
@@ -19,47 +20,7 @@ using ::testing::ElementsAre;
 using ::testing::FloatNear;
 using ::testing::HasSubstr;
 
-// A two-layer Darknet network of 1x1 linear convolutions, written by the
-// test, so every output can be computed by hand:
-//   conv_0: 3 -> 2 channels, W1 = [[1, 2, 3], [-1, 0.5, 0.25]], b1 = [0.1,
-//   -0.2] conv_1: 2 -> 1 channel,  W2 = [0.5, -2],                   b2 = [0.3]
-// on RGB inputs scaled by 1/255.
-constexpr char kCfg[] = R"([net]
-width=4
-height=4
-channels=3
-
-[convolutional]
-filters=2
-size=1
-stride=1
-pad=0
-activation=linear
-
-[convolutional]
-filters=1
-size=1
-stride=1
-pad=0
-activation=linear
-)";
-
-void WriteWeights(const std::filesystem::path& path) {
-  std::ofstream out(path, std::ios::binary);
-  // OpenCV 4.6's reader: int32 major, minor, revision; then `seen` as a
-  // uint64 when major * 10 + minor >= 2 (else int32); then per
-  // convolutional layer biases, [batch-norm scales, means, variances],
-  // weights (filters x channels x size x size).
-  const int32_t header[3] = {0, 2, 0};
-  const uint64_t seen = 0;
-  out.write(reinterpret_cast<const char*>(header), sizeof(header));
-  out.write(reinterpret_cast<const char*>(&seen), sizeof(seen));
-  const float layer0[] = {0.1f, -0.2f, 1.0f, 2.0f, 3.0f, -1.0f, 0.5f, 0.25f};
-  const float layer1[] = {0.3f, 0.5f, -2.0f};
-  out.write(reinterpret_cast<const char*>(layer0), sizeof(layer0));
-  out.write(reinterpret_cast<const char*>(layer1), sizeof(layer1));
-}
-
+// The network of tests/testing/tiny_cnn.h, on RGB inputs scaled by 1/255.
 // conv_1 at one pixel of RGB value (r, g, b) in [0, 1].
 float HandOutput(float r, float g, float b) {
   const float c0 = 1 * r + 2 * g + 3 * b + 0.1f;
@@ -70,8 +31,7 @@ float HandOutput(float r, float g, float b) {
 class DnnFeatureExtractorTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::ofstream(dir_ / "tiny.cfg") << kCfg;
-    WriteWeights(dir_ / "tiny.weights");
+    roomcat::testing::WriteTinyCnn(dir_.path());
   }
 
   DnnExtractorOptions Options(const std::string& layer) const {
