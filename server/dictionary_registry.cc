@@ -12,6 +12,19 @@ v1::DictionaryEvent Event(const v1::DictionaryInfo& info, v1::DictionaryEvent::K
   return e;
 }
 
+v1::DictionaryParameters LearnedParameters(const v1::Dictionary& content) {
+  v1::DictionaryParameters p;
+  p.set_feature_extractor(content.feature_extractor());
+  if (content.has_feature_config()) *p.mutable_feature_config() = content.feature_config();
+  p.set_vision_temperature(content.vision_temperature());
+  p.set_laser_weight(content.laser_weight());
+  p.set_laser_temperature_mean_vote(content.laser_temperature_mean_vote());
+  p.set_laser_temperature_best_vote(content.laser_temperature_best_vote());
+  *p.mutable_laser_recall_balance() = content.laser_recall_balance();
+  *p.mutable_fusion() = content.fusion();
+  return p;
+}
+
 }  // namespace
 
 Status DictionaryRegistry::LoadActiveFromStore() {
@@ -35,6 +48,7 @@ std::string DictionaryRegistry::ActiveVersion() const {
 Result<v1::DictionaryInfo> DictionaryRegistry::Put(const v1::Dictionary& content,
                                                    const storage::PutDictionaryOptions& options) {
   RC_ASSIGN_OR_RETURN(v1::DictionaryInfo info, store_->Put(content, options));
+  RememberParameters(info.version(), content);
   Notify(Event(info, v1::DictionaryEvent::CREATED));
   return info;
 }
@@ -63,6 +77,7 @@ Result<v1::DictionaryInfo> DictionaryRegistry::Activate(const std::string& versi
   loaded->runtime = std::move(*runtime);
   RC_RETURN_IF_ERROR(store_->Activate(version));
   loaded->info.set_active(true);
+  RememberParameters(version, content);
   std::function<void(bool)> readiness;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -73,6 +88,25 @@ Result<v1::DictionaryInfo> DictionaryRegistry::Activate(const std::string& versi
   Logger("server")->info("dictionary {} is active: {}", version, loaded->runtime->Describe());
   Notify(Event(loaded->info, v1::DictionaryEvent::ACTIVATED));
   return loaded->info;
+}
+
+void DictionaryRegistry::RememberParameters(const std::string& version,
+                                            const v1::Dictionary& content) {
+  v1::DictionaryParameters p = LearnedParameters(content);
+  std::lock_guard<std::mutex> lock(mutex_);
+  parameters_[version] = std::move(p);
+}
+
+Result<v1::DictionaryParameters> DictionaryRegistry::Parameters(const std::string& version) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (auto it = parameters_.find(version); it != parameters_.end()) return it->second;
+  }
+  // Imported (PutSerialized keeps the bytes as they came) or stored by an
+  // earlier process: read once.
+  RC_ASSIGN_OR_RETURN(const v1::Dictionary content, store_->Load(version));
+  RememberParameters(version, content);
+  return LearnedParameters(content);
 }
 
 int DictionaryRegistry::Subscribe(Listener listener) {

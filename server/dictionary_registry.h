@@ -57,6 +57,12 @@ class DictionaryRegistry {
 
   storage::DictionaryStore* store() const { return store_; }
 
+  // What training learned besides the exemplars (GetDictionary's
+  // `parameters`, without `served`). Versions are immutable, so each is read
+  // from the store at most once: Put and Activate record it from the content
+  // they already hold, and a version first asked for here is loaded once.
+  Result<v1::DictionaryParameters> Parameters(const std::string& version);
+
   // Watchers. Listeners are called with the registry's listener lock held:
   // they must only enqueue. Unsubscribe() returns once no call is running.
   int Subscribe(Listener listener);
@@ -70,6 +76,7 @@ class DictionaryRegistry {
 
  private:
   void Notify(const v1::DictionaryEvent& event);
+  void RememberParameters(const std::string& version, const v1::Dictionary& content);
 
   storage::DictionaryStore* const store_;
   const categorize::RuntimeOptions runtime_options_;
@@ -77,6 +84,7 @@ class DictionaryRegistry {
   mutable std::mutex mutex_;
   std::shared_ptr<const LoadedDictionary> active_;  // guarded by mutex_
   std::function<void(bool)> readiness_;            // guarded by mutex_
+  std::map<std::string, v1::DictionaryParameters> parameters_;  // guarded by mutex_
   std::mutex activate_mutex_;  // one activation at a time
 
   std::mutex listeners_mutex_;

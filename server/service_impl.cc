@@ -156,17 +156,10 @@ grpc::ServerUnaryReactor* RoomCategorizerService::GetDictionary(
   }
   auto info = context_->Registry()->store()->GetInfo(version);
   if (!info.ok()) return FinishUnary(ctx, ToGrpcStatus(info.status()));
-  auto content = context_->Registry()->store()->Load(version);
-  if (!content.ok()) return FinishUnary(ctx, ToGrpcStatus(content.status()));
+  auto parameters = context_->Registry()->Parameters(version);
+  if (!parameters.ok()) return FinishUnary(ctx, ToGrpcStatus(parameters.status()));
   v1::DictionaryParameters* p = info->mutable_parameters();
-  p->set_feature_extractor(content->feature_extractor());
-  if (content->has_feature_config()) *p->mutable_feature_config() = content->feature_config();
-  p->set_vision_temperature(content->vision_temperature());
-  p->set_laser_weight(content->laser_weight());
-  p->set_laser_temperature_mean_vote(content->laser_temperature_mean_vote());
-  p->set_laser_temperature_best_vote(content->laser_temperature_best_vote());
-  *p->mutable_laser_recall_balance() = content->laser_recall_balance();
-  *p->mutable_fusion() = content->fusion();
+  *p = std::move(*parameters);
   if (auto active = context_->Registry()->Active(); active && active->info.version() == version) {
     p->set_served(active->runtime->Describe());
   }
