@@ -1,13 +1,9 @@
 #include "client/service_eval.h"
 
-#include <fcntl.h>
-#include <signal.h>
 #include <stdlib.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <deque>
 #include <filesystem>
 #include <fstream>
@@ -16,9 +12,12 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <random>
 #include <set>
 #include <sstream>
 #include <thread>
+
+#include <google/protobuf/text_format.h>
 
 #include "client/parse_number.h"
 #include "client/progress.h"
@@ -28,6 +27,7 @@
 #include "core/categorize/model.h"
 #include "core/categorize/trainer.h"
 #include "core/common/categories.h"
+#include "core/common/subprocess.h"
 #include "core/eval/folds.h"
 #include "core/eval/metrics.h"
 #include "core/eval/report.h"
@@ -46,7 +46,7 @@ constexpr char kUsage[] =
     "usage: roomcat eval --experiment service --dataset DIR --out DIR [--folds flat:K]\n"
     "                    [--fold-seed S] [--vision-model builtin|yolo|FILE ...]\n"
     "                    [--max-images-per-room N] [--max-images M] [--threads T]\n"
-    "                    [--roomcatd PATH]\n"
+    "                    [--roomcatd PATH] [--fold F] [--incremental B]\n"
     "  Per fold (default 5 folds by flat): trains a dictionary as `roomcat train`\n"
     "  does, starts a roomcatd on loopback with a fresh store (--roomcatd, default\n"
     "  the one built beside this roomcat, or $ROOMCATD), imports and activates\n"
@@ -54,7 +54,12 @@ constexpr char kUsage[] =
     "  images with --max-images, else all; --max-images-per-room N: what\n"
     "  training uses, as roomcat train's flag). Writes\n"
     "  report.md (Msr / Acc / Std of laser, vision and fused, through the wire\n"
-    "  and in process) and predictions.tsv to --out.\n";
+    "  and in process) and predictions.tsv to --out. --fold F runs fold F only.\n"
+    "  --incremental B (paper §5.2, through the service): the fold's training\n"
+    "  flats split into B batches; the first is uploaded and retrained from\n"
+    "  scratch, each next one uploaded and retrained incrementally, the held-out\n"
+    "  rooms categorized after each version, and a from-scratch retrain on all\n"
+    "  B batches beside them (report.md, incremental.tsv).\n";
 
 struct Args {
   fs::path dataset, out, roomcatd;
@@ -64,6 +69,8 @@ struct Args {
   long max_images_per_room = -1;
   long max_images = -1;  // images streamed per test room (-1: all)
   long threads = 2;
+  long only_fold = 0;    // 1-based; 0: every fold
+  long incremental = 0;  // batches (>= 2), 0: train once per fold
 };
 
 Result<Args> Parse(const std::vector<std::string>& args) {
@@ -103,6 +110,14 @@ Result<Args> Parse(const std::vector<std::string>& args) {
       if (!ParseNumber(v, &a.max_images) || a.max_images < 0) {
         return InvalidArgumentError("--max-images " + v + ": a whole number >= 0");
       }
+    } else if (f == "--fold") {
+      if (!ParseNumber(v, &a.only_fold) || a.only_fold < 1) {
+        return InvalidArgumentError("--fold " + v + ": a fold number >= 1");
+      }
+    } else if (f == "--incremental") {
+      if (!ParseNumber(v, &a.incremental) || a.incremental < 2) {
+        return InvalidArgumentError("--incremental " + v + ": a number of batches >= 2");
+      }
     } else if (f == "--threads") {
       if (!ParseNumber(v, &a.threads) || a.threads < 1) {
         return InvalidArgumentError("--threads " + v + ": a whole number >= 1");
@@ -113,6 +128,10 @@ Result<Args> Parse(const std::vector<std::string>& args) {
   }
   if (a.dataset.empty() || a.out.empty()) {
     return InvalidArgumentError("--dataset and --out are required");
+  }
+  if (a.only_fold > a.folds.k) {
+    return InvalidArgumentError("--fold " + std::to_string(a.only_fold) + ": there are only " +
+                                std::to_string(a.folds.k) + " folds");
   }
   if (a.roomcatd.empty()) {
     if (const char* env = std::getenv("ROOMCATD"); env != nullptr && *env) {
@@ -169,68 +188,34 @@ class LoopbackServer {
     {
       std::ofstream out(conf);
       out << config;
-      if (!out) return Status(StatusCode::kInternal, "cannot write " + conf.string());
+      if (!out) return InternalError("cannot write " + conf.string());
     }
-    int out_pipe[2];
-    if (pipe(out_pipe) != 0) return Status(StatusCode::kInternal, "pipe failed");
-    const std::string db = (dir / "roomcat.db").string();
-    const pid_t pid = fork();
-    if (pid < 0) return Status(StatusCode::kInternal, "fork failed");
-    if (pid == 0) {
-      dup2(out_pipe[1], STDOUT_FILENO);
-      const int log = open(s->log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (log >= 0) dup2(log, STDERR_FILENO);
-      close(out_pipe[0]);
-      close(out_pipe[1]);
-      const std::string bin = binary.string(), c = conf.string();
-      execl(bin.c_str(), bin.c_str(), "--config", c.c_str(), "--listen", "127.0.0.1:0", "--db",
-            db.c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
-    close(out_pipe[1]);
-    s->pid_ = pid;
-    // The first line: "roomcatd listening on HOST:PORT", within 60 s.
-    FILE* in = fdopen(out_pipe[0], "r");
-    s->stdout_ = in;
+    RC_ASSIGN_OR_RETURN(s->process_,
+                        ChildProcess::Start({binary.string(), "--config", conf.string(), "--listen",
+                                             "127.0.0.1:0", "--db", (dir / "roomcat.db").string()},
+                                            {.stderr_path = s->log_.string()}));
+    // The line "roomcatd listening on HOST:PORT", within 60 s.
     const auto deadline = Clock::now() + std::chrono::seconds(60);
-    std::string line;
+    const std::string prefix = "roomcatd listening on ";
     while (Clock::now() < deadline) {
-      int ch = std::fgetc(in);
-      if (ch == EOF) break;
-      if (ch != '\n') {
-        line.push_back(static_cast<char>(ch));
-        continue;
-      }
-      const std::string prefix = "roomcatd listening on ";
-      if (line.rfind(prefix, 0) == 0) {
-        s->address_ = line.substr(prefix.size());
+      const auto line = s->process_->ReadLine(
+          std::chrono::duration<double>(deadline - Clock::now()).count());
+      if (!line) break;
+      if (line->rfind(prefix, 0) == 0) {
+        s->address_ = line->substr(prefix.size());
         return s;
       }
-      line.clear();
     }
     return Status(StatusCode::kUnavailable,
                   "roomcatd did not start (" + binary.string() + "): " + s->LastLog());
   }
 
   ~LoopbackServer() {
-    if (pid_ > 0) {
-      kill(pid_, SIGTERM);
-      int status = 0;
-      const auto deadline = Clock::now() + std::chrono::seconds(20);
-      while (waitpid(pid_, &status, WNOHANG) == 0) {
-        if (Clock::now() > deadline) {
-          kill(pid_, SIGKILL);
-          waitpid(pid_, &status, 0);
-          break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      }
-    }
-    if (stdout_ != nullptr) std::fclose(stdout_);
+    if (process_) process_->Stop(/*grace_s=*/20);
   }
 
   const std::string& address() const { return address_; }
-  bool Alive() const { return pid_ > 0 && waitpid(pid_, nullptr, WNOHANG) == 0; }
+  bool Alive() const { return process_ && process_->Running(); }
   // The server's last log lines, for an error message.
   std::string LastLog(int lines = 8) const {
     std::ifstream in(log_);
@@ -246,8 +231,7 @@ class LoopbackServer {
 
  private:
   LoopbackServer() = default;
-  pid_t pid_ = -1;
-  FILE* stdout_ = nullptr;
+  std::unique_ptr<ChildProcess> process_;
   fs::path log_;
   std::string address_;
 };
@@ -283,6 +267,289 @@ std::string F2(double x) {
   std::ostringstream o;
   o << std::fixed << std::setprecision(2) << x;
   return o.str();
+}
+
+
+// The copy of a test room that is streamed: its first `max_images` images
+// (all when < 0); the room itself stays whole for the other folds' training.
+sensor::RoomSession TestCopy(const sim::DatasetRoom& room, long max_images) {
+  sensor::RoomSession sent = room.session;
+  if (max_images >= 0 && static_cast<long>(sent.images.size()) > max_images) {
+    sent.images.resize(static_cast<std::size_t>(max_images));
+  }
+  return sent;
+}
+
+// Msr / Acc / Std of one answer over `results`.
+Result<eval::Measures> MeasureOf(const std::vector<RoomResult>& results, int k,
+                                 const std::function<Distribution(const RoomResult&)>& of,
+                                 std::vector<double>* recalls = nullptr) {
+  eval::ConfusionMatrix m(k);
+  for (const RoomResult& r : results) RC_RETURN_IF_ERROR(m.Add(r.label, MapOf(of(r))));
+  if (recalls != nullptr) {
+    recalls->clear();
+    for (int c = 0; c < k; ++c) recalls->push_back(m.Percent(c, c));
+  }
+  return eval::ComputeMeasures(m);
+}
+
+// A fresh roomcatd on loopback in its own scratch folder, and a client of it.
+struct ServedFold {
+  ScratchDir scratch;
+  std::unique_ptr<LoopbackServer> server;
+  std::unique_ptr<RoomcatClient> client;
+  std::string name;  // "fold F/K", for every error
+  // `s` with the fold's name and the server's last log lines.
+  Status WithLog(const Status& s) const {
+    // A server that went away is reaped a moment after its connections drop.
+    bool alive = server->Alive();
+    for (int i = 0; alive && s.code() == StatusCode::kUnavailable && i < 50; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      alive = server->Alive();
+    }
+    return Status(s.code(), name + ": " + s.message() + (alive ? "" : " (roomcatd died)") + "\n" +
+                                server->LastLog());
+  }
+};
+
+Result<ServedFold> Serve(const fs::path& roomcatd, const std::string& config, const std::string& name) {
+  RC_ASSIGN_OR_RETURN(ScratchDir scratch, ScratchDir::Create());
+  auto server = LoopbackServer::Start(roomcatd, scratch.path(), config);
+  if (!server.ok()) return server.status().WithContext(name);
+  ClientOptions co;
+  co.address = (*server)->address();
+  co.deadline_s = 3600;  // a room's or a retrain's work, not a network round trip
+  auto client = RoomcatClient::Connect(co);
+  if (!client.ok()) return client.status().WithContext(name);
+  return ServedFold{std::move(scratch), std::move(*server), std::move(*client), name};
+}
+
+// Streams the fold's test rooms through `served` (and, when `runtime` is
+// given, through it in process), appending to `results`.
+Status StreamTestRooms(const ServedFold& served, const std::vector<sim::DatasetRoom>& rooms,
+                       const std::vector<int>& labels, const eval::Fold& fold, int fold_index,
+                       long max_images, const categorize::ModelRuntime* runtime,
+                       const std::string& what, std::vector<RoomResult>* results) {
+  ProgressBar bar(served.name + ": " + what + " " + std::to_string(fold.test.size()) + " rooms");
+  for (std::size_t t = 0; t < fold.test.size(); ++t) {
+    const sim::DatasetRoom& room = rooms[fold.test[t]];
+    const sensor::RoomSession sent = TestCopy(room, max_images);
+    v1::RecordedSession recorded = sensor::ToProto(sent);
+    recorded.mutable_start()->clear_category();  // the server must not see the answer
+    auto wire = served.client->StreamSession(recorded);
+    if (!wire.ok()) {
+      return served.WithLog(wire.status().WithContext("room " + room.metadata.room_id()));
+    }
+    RoomResult rr;
+    if (runtime != nullptr) {
+      auto local = categorize::CategorizeSession(*runtime, sent);
+      if (!local.ok()) {
+        return local.status().WithContext(served.name + ", in process, room " + room.metadata.room_id());
+      }
+      rr.local = std::move(*local);
+    }
+    rr.fold = fold_index;
+    rr.room = room.metadata.room_id();
+    rr.flat = room.metadata.flat_id();
+    rr.truth = room.metadata.category();
+    rr.label = labels[fold.test[t]];
+    rr.wire = std::move(*wire);
+    results->push_back(std::move(rr));
+    bar.Update(static_cast<double>(t + 1) / fold.test.size());
+  }
+  bar.Done();
+  return Status::Ok();
+}
+
+
+// One version of the incremental protocol: what it learned from and how the
+// held-out rooms fared.
+struct VersionRow {
+  std::string what, version;
+  int rooms = 0;
+  double retrain_s = 0;
+  int laser_exemplars = 0, vision_exemplars = 0;
+  std::vector<RoomResult> results;
+};
+
+int Sum(const google::protobuf::RepeatedField<int32_t>& v) {
+  int n = 0;
+  for (int x : v) n += x;
+  return n;
+}
+
+// --incremental B (issue 31 item 5, paper §5.2): per fold, the training flats
+// in B seeded batches, uploaded one by one to a fresh roomcatd; the first
+// batch retrained from scratch, each next one incrementally (`Retrain` as a
+// fleet's operator calls it), then every stored session from scratch. After
+// each version the held-out rooms are categorized through `Session`.
+int RunIncremental(const Args& args, const std::vector<sim::DatasetRoom>& rooms,
+                   const std::vector<int>& labels, const std::vector<std::string>& flats,
+                   const std::vector<eval::Fold>& folds, const std::string& config, bool has_images) {
+  auto fail = [](const Status& s) {
+    std::cerr << "roomcat eval: " << s.ToString() << "\n";
+    return kExitFailed;
+  };
+  const CategorySet& categories = CategorySet::Default();
+  const int k = categories.size();
+  const auto start = Clock::now();
+  std::vector<std::pair<int, std::vector<VersionRow>>> per_fold;
+  for (std::size_t f = 0; f < folds.size(); ++f) {
+    if (args.only_fold > 0 && static_cast<long>(f) + 1 != args.only_fold) continue;
+    const eval::Fold& fold = folds[f];
+    const std::string name = "fold " + std::to_string(f + 1) + "/" + std::to_string(folds.size());
+    // The training flats, shuffled with the fold seed, dealt into B batches.
+    std::vector<std::string> train_flats;
+    for (int r : fold.train) {
+      if (std::find(train_flats.begin(), train_flats.end(), flats[r]) == train_flats.end()) {
+        train_flats.push_back(flats[r]);
+      }
+    }
+    if (static_cast<long>(train_flats.size()) < args.incremental) {
+      return fail(InvalidArgumentError(name + ": " + std::to_string(train_flats.size()) +
+                                       " training flats cannot make " +
+                                       std::to_string(args.incremental) + " batches"));
+    }
+    std::sort(train_flats.begin(), train_flats.end());
+    std::mt19937_64 rng(args.fold_seed * 1000003u + f);
+    std::shuffle(train_flats.begin(), train_flats.end(), rng);
+    std::map<std::string, int> batch_of;
+    for (std::size_t i = 0; i < train_flats.size(); ++i) {
+      batch_of[train_flats[i]] = static_cast<int>(i % static_cast<std::size_t>(args.incremental));
+    }
+
+    auto served = Serve(args.roomcatd, config, name);
+    if (!served.ok()) return fail(served.status());
+    std::vector<VersionRow> rows;
+    int stored = 0;
+    const auto retrain = [&](bool from_scratch, const std::string& what) -> Status {
+      ProgressBar bar(name + ": " + what);
+      v1::RetrainRequest request;
+      request.set_from_scratch(from_scratch);
+      request.set_activate(true);
+      const auto t0 = Clock::now();
+      auto done = served->client->Retrain(request, [&](const v1::RetrainProgress& p) {
+        bar.Update(p.fraction(), p.stage());
+      });
+      if (!done.ok()) return served->WithLog(done.status().WithContext(what));
+      bar.Done(done->new_version());
+      VersionRow row;
+      row.what = what;
+      row.version = done->new_version();
+      row.rooms = stored;
+      row.retrain_s = std::chrono::duration<double>(Clock::now() - t0).count();
+      auto info = served->client->GetDictionary(row.version);
+      if (!info.ok()) return served->WithLog(info.status());
+      row.laser_exemplars = Sum(info->laser_exemplars_per_category());
+      row.vision_exemplars = Sum(info->vision_exemplars_per_category());
+      RC_RETURN_IF_ERROR(StreamTestRooms(*served, rooms, labels, fold, static_cast<int>(f),
+                                         args.max_images, nullptr, "categorizing",
+                                         &row.results));
+      rows.push_back(std::move(row));
+      return Status::Ok();
+    };
+    for (int b = 0; b < args.incremental; ++b) {
+      std::vector<int> batch;
+      for (int r : fold.train) {
+        if (batch_of[flats[r]] == b) batch.push_back(r);
+      }
+      ProgressBar up(name + ": uploading batch " + std::to_string(b + 1) + " (" +
+                     std::to_string(batch.size()) + " rooms)");
+      for (std::size_t i = 0; i < batch.size(); ++i) {
+        const sim::DatasetRoom& room = rooms[batch[i]];
+        // What `roomcat train --max-images-per-room N` would learn from.
+        sensor::RoomSession session = TestCopy(room, args.max_images_per_room);
+        if (session.session_id.empty()) session.session_id = room.metadata.room_id();
+        if (session.robot_id.empty()) session.robot_id = "service-eval";
+        v1::RecordedSession recorded = sensor::ToProto(session);
+        recorded.mutable_start()->set_category(room.metadata.category());
+        auto uploaded = served->client->UploadSession(recorded);
+        if (!uploaded.ok()) {
+          return fail(served->WithLog(uploaded.status().WithContext("upload of " + room.metadata.room_id())));
+        }
+        ++stored;
+        up.Update(static_cast<double>(i + 1) / batch.size());
+      }
+      up.Done();
+      const std::string what = b == 0 ? "batch 1, from scratch"
+                                      : "+ batch " + std::to_string(b + 1) + ", incremental";
+      if (Status s = retrain(b == 0, what); !s.ok()) return fail(s);
+    }
+    if (Status s = retrain(true, "batches 1-" + std::to_string(args.incremental) + ", from scratch");
+        !s.ok()) {
+      return fail(s);
+    }
+    per_fold.emplace_back(static_cast<int>(f), std::move(rows));
+  }
+
+  // The table: per version, pooled over the folds run (each fold's version i
+  // holds the same share of its training flats).
+  std::ostringstream md, tsv;
+  md << "# Service experiment: incremental retraining through the wire\n\n"
+     << "Dataset `" << args.dataset.filename().string() << "` (" << rooms.size() << " rooms), "
+     << args.folds.Describe(args.fold_seed)
+     << (args.only_fold > 0 ? ", fold " + std::to_string(args.only_fold) + " only" : std::string())
+     << "; per fold a fresh roomcatd (config: compute_threads" << (has_images ? ", the vision model files" : "")
+     << "), the training flats in " << args.incremental
+     << " seeded batches uploaded with `UploadSession`"
+     << (args.max_images_per_room >= 0
+             ? " (first " + std::to_string(args.max_images_per_room) + " images of each room)"
+             : std::string())
+     << ", `Retrain` after each (the first from scratch, then incremental), then one from-scratch "
+        "`Retrain` on every stored session; after each version every held-out room streamed "
+        "through `Session`"
+     << (args.max_images >= 0 ? " (its first " + std::to_string(args.max_images) + " images)"
+                              : std::string())
+     << ".\n\n"
+     << "| version | training rooms | laser Msr | laser Std | vision Msr | fused Msr | fused Acc | "
+        "fused Std | laser exemplars | vision exemplars | retrain s |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  tsv << "fold\tversion\twhat\ttraining_rooms\tretrain_s\tlaser_exemplars\tvision_exemplars\troom\ttruth\tlaser\tvision\tfused\n";
+  const std::size_t versions = per_fold.empty() ? 0 : per_fold.front().second.size();
+  for (std::size_t v = 0; v < versions; ++v) {
+    std::vector<RoomResult> pooled;
+    int rooms_in = 0, laser_ex = 0, vision_ex = 0;
+    double retrain_s = 0;
+    for (const auto& [f, rows] : per_fold) {
+      const VersionRow& row = rows[v];
+      pooled.insert(pooled.end(), row.results.begin(), row.results.end());
+      rooms_in += row.rooms;
+      laser_ex += row.laser_exemplars;
+      vision_ex += row.vision_exemplars;
+      retrain_s += row.retrain_s;
+      for (const RoomResult& r : row.results) {
+        const auto cat = [&](const v1::CategoryDistribution& d) {
+          const Distribution x = DistributionOf(d, k);
+          return x.available ? categories.name(x.Map()) : std::string("-");
+        };
+        tsv << f << "\t" << row.version << "\t" << row.what << "\t" << row.rooms << "\t"
+            << F2(row.retrain_s) << "\t" << row.laser_exemplars << "\t" << row.vision_exemplars
+            << "\t" << r.room << "\t" << r.truth << "\t" << cat(r.wire.laser()) << "\t"
+            << cat(r.wire.vision()) << "\t" << cat(r.wire.fused()) << "\n";
+      }
+    }
+    const double n = static_cast<double>(per_fold.size());
+    auto laser = MeasureOf(pooled, k, [&](const RoomResult& r) { return DistributionOf(r.wire.laser(), k); });
+    auto vision = MeasureOf(pooled, k, [&](const RoomResult& r) { return DistributionOf(r.wire.vision(), k); });
+    auto fused = MeasureOf(pooled, k, [&](const RoomResult& r) { return DistributionOf(r.wire.fused(), k); });
+    if (!laser.ok()) return fail(laser.status());
+    if (!vision.ok()) return fail(vision.status());
+    if (!fused.ok()) return fail(fused.status());
+    md << "| " << per_fold.front().second[v].what << " | " << F2(rooms_in / n) << " | "
+       << F2(laser->msr) << " | " << F2(laser->std) << " | " << F2(vision->msr) << " | "
+       << F2(fused->msr) << " | " << F2(fused->acc) << " | " << F2(fused->std) << " | "
+       << F2(laser_ex / n) << " | " << F2(vision_ex / n) << " | " << F2(retrain_s / n) << " |\n";
+  }
+  md << "\nRooms, exemplars and retrain time are means per fold; the measures pool every fold's "
+        "held-out rooms. In all "
+     << F2(std::chrono::duration<double>(Clock::now() - start).count()) << " s (" << args.threads
+     << " threads). Per room and version: [incremental.tsv](incremental.tsv).\n";
+  std::error_code ec;
+  fs::create_directories(args.out, ec);
+  if (Status s = eval::WriteTextFile(args.out / "report.md", md.str()); !s.ok()) return fail(s);
+  if (Status s = eval::WriteTextFile(args.out / "incremental.tsv", tsv.str()); !s.ok()) return fail(s);
+  std::cout << md.str();
+  return kExitOk;
 }
 
 }  // namespace
@@ -352,13 +619,28 @@ int RunServiceEval(const std::vector<std::string>& argv) {
     if (!features->dnn.config_path.empty()) {
       config += " model_config_path: " + QuotedText(features->dnn.config_path);
     }
+    // What a from-scratch Retrain on a fresh store describes images with
+    // (--incremental); a served dictionary's own feature_config wins.
+    v1::VisionFeatureConfig prepared;
+    categorize::FeatureConfigToProto(features->dnn, &prepared);
+    prepared.clear_model_file();
+    prepared.clear_config_file();
+    std::string text;
+    google::protobuf::TextFormat::Printer printer;
+    printer.SetSingleLineMode(true);
+    printer.PrintToString(prepared, &text);
+    config += " feature_config { " + text + "}";
     config += " }\n";
   }
   ThreadPool pool({.num_threads = static_cast<int>(args.threads)});
+  if (args.incremental > 0) {
+    return RunIncremental(args, rooms, labels, flats, *folds, config, images > 0);
+  }
   std::vector<RoomResult> results;
   std::vector<std::string> fold_notes;
   double train_s = 0, stream_s = 0;
   for (std::size_t f = 0; f < folds->size(); ++f) {
+    if (args.only_fold > 0 && static_cast<long>(f) + 1 != args.only_fold) continue;
     const eval::Fold& fold = (*folds)[f];
     const std::string name = "fold " + std::to_string(f + 1) + "/" + std::to_string(folds->size());
     std::vector<categorize::TrainingRoom> training;
@@ -374,23 +656,13 @@ int RunServiceEval(const std::vector<std::string>& argv) {
     train_s += std::chrono::duration<double>(Clock::now() - t0).count();
     const std::string bytes = proto::SerializeDeterministic(categorize::ModelToProto(*model));
 
-    auto scratch = ScratchDir::Create();
-    if (!scratch.ok()) return fail(scratch.status());
-    auto server = LoopbackServer::Start(args.roomcatd, scratch->path(), config);
-    if (!server.ok()) return fail(server.status().WithContext(name));
-    ClientOptions co;
-    co.address = (*server)->address();
-    co.deadline_s = 1800;  // a room's work, not a network round trip
-    auto client = RoomcatClient::Connect(co);
-    if (!client.ok()) return fail(client.status().WithContext(name));
-    const auto with_log = [&](const Status& s) {
-      return Status(s.code(), name + ": " + s.message() + "\n" + (*server)->LastLog());
-    };
-    auto info = (*client)->ImportDictionary(bytes, {});
-    if (!info.ok()) return fail(with_log(info.status()));
-    auto active = (*client)->ActivateDictionary(info->version());
-    if (!active.ok()) return fail(with_log(active.status()));
-    auto shown = (*client)->GetDictionary(info->version());
+    auto served = Serve(args.roomcatd, config, name);
+    if (!served.ok()) return fail(served.status());
+    auto info = served->client->ImportDictionary(bytes, {});
+    if (!info.ok()) return fail(served->WithLog(info.status()));
+    auto active = served->client->ActivateDictionary(info->version());
+    if (!active.ok()) return fail(served->WithLog(active.status()));
+    auto shown = served->client->GetDictionary(info->version());
     if (shown.ok()) fold_notes.push_back(name + ": served as " + shown->parameters().served());
 
     // In process: the same dictionary, the runtime options `roomcatd` would use.
@@ -399,38 +671,12 @@ int RunServiceEval(const std::vector<std::string>& argv) {
     auto runtime = categorize::ModelRuntime::Create(shared, local_options, &pool);
     if (!runtime.ok()) return fail(runtime.status().WithContext(name + ", in process"));
 
-    ProgressBar sbar(name + ": streaming " + std::to_string(fold.test.size()) + " rooms");
     const auto t1 = Clock::now();
-    for (std::size_t t = 0; t < fold.test.size(); ++t) {
-      const sim::DatasetRoom& room = rooms[fold.test[t]];
-      // The streamed copy keeps its first M images (as categorize
-      // --max-images); the room itself stays whole for the other folds'
-      // training.
-      sensor::RoomSession sent = room.session;
-      if (args.max_images >= 0 && static_cast<long>(sent.images.size()) > args.max_images) {
-        sent.images.resize(static_cast<std::size_t>(args.max_images));
-      }
-      v1::RecordedSession recorded = sensor::ToProto(sent);
-      recorded.mutable_start()->clear_category();  // the server must not see the answer
-      auto wire = (*client)->StreamSession(recorded);
-      if (!wire.ok()) {
-        return fail(with_log(wire.status().WithContext("room " + room.metadata.room_id() +
-                                                       ((*server)->Alive() ? "" : " (roomcatd died)"))));
-      }
-      auto local = categorize::CategorizeSession(**runtime, sent);
-      if (!local.ok()) return fail(local.status().WithContext(name + ", room " + room.metadata.room_id()));
-      RoomResult rr;
-      rr.fold = static_cast<int>(f);
-      rr.room = room.metadata.room_id();
-      rr.flat = room.metadata.flat_id();
-      rr.truth = room.metadata.category();
-      rr.label = labels[fold.test[t]];
-      rr.wire = std::move(*wire);
-      rr.local = std::move(*local);
-      results.push_back(std::move(rr));
-      sbar.Update(static_cast<double>(t + 1) / fold.test.size());
+    if (Status s = StreamTestRooms(*served, rooms, labels, fold, static_cast<int>(f),
+                                   args.max_images, runtime->get(), "streaming", &results);
+        !s.ok()) {
+      return fail(s);
     }
-    sbar.Done();
     stream_s += std::chrono::duration<double>(Clock::now() - t1).count();
   }
 
