@@ -503,6 +503,21 @@ class BlackBoxTest(unittest.TestCase):
 
     maxDiff = 4000
 
+    def workdir(self):
+        """A Workdir for this test, closed when it ends (its servers killed,
+        its folder removed), whether it passed, failed or errored."""
+        work = Workdir()
+        self.addCleanup(work.close)
+        return work
+
+    @classmethod
+    def class_workdir(cls):
+        """A Workdir for the whole class, closed after its last test (or when
+        setUpClass fails part-way)."""
+        work = Workdir()
+        cls.addClassCleanup(work.close)
+        return work
+
     def assertRpcError(self, error, code, *needles):
         """`error` is a grpc.RpcError with `code` whose message contains every needle."""
         self.assertIsNotNone(error, f"expected {code.name}, the call succeeded")

@@ -10,7 +10,7 @@ import time
 import unittest
 
 import blackbox as bb
-from blackbox import BlackBoxTest, Server, Workdir
+from blackbox import BlackBoxTest, Server
 
 grpc = None
 
@@ -51,14 +51,9 @@ class ServedCase(BlackBoxTest):
 
     @classmethod
     def setUpClass(cls):
-        cls.work = Workdir()
+        cls.work = cls.class_workdir()
         cls.server = Server(cls.work, config=cls.config).start()
         cls.v1 = bb.import_dictionary(cls.server, bb.fixture().dictionary, activate=True).version
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.server.kill9()
-        cls.work.close()
 
     def setUp(self):
         self.before = bb.store_snapshot(self.server)
@@ -164,19 +159,15 @@ class SessionStreamRows(ServedCase):
     def test_corrupt_image_with_a_laser_only_dictionary(self):
         """The row does not depend on the dictionary: a corrupt image is bad
         input even when the active dictionary has no vision exemplars."""
-        work = Workdir()
+        work = self.workdir()
         s = Server(work).start()
-        try:
-            bb.import_dictionary(s, bb.fixture().dictionary_variant(
-                lambda d: d.ClearField("vision_exemplars")), activate=True)
-            msgs = _scan_only(self.room(), 2)
-            data = b"\x89PNG\r\n\x1a\n" + b"this is not a png" * 20
-            _, err = bb.session(s, msgs[:-1] + bb.image_chunk_messages("img-corrupt", payload=data)
-                                + msgs[-1:])
-            self.assertRpcError(err, grpc.StatusCode.INVALID_ARGUMENT, "image img-corrupt:")
-        finally:
-            s.kill9()
-            work.close()
+        bb.import_dictionary(s, bb.fixture().dictionary_variant(
+            lambda d: d.ClearField("vision_exemplars")), activate=True)
+        msgs = _scan_only(self.room(), 2)
+        data = b"\x89PNG\r\n\x1a\n" + b"this is not a png" * 20
+        _, err = bb.session(s, msgs[:-1] + bb.image_chunk_messages("img-corrupt", payload=data)
+                            + msgs[-1:])
+        self.assertRpcError(err, grpc.StatusCode.INVALID_ARGUMENT, "image img-corrupt:")
 
     def test_raw_image_with_a_bad_step(self):
         raw = bb.sensor_pb2.RawImage(height=4, width=4, encoding="rgb8", step=5, data=bytes(20))
@@ -375,16 +366,12 @@ class SessionCountRow(ServedCase):
 
 class NoActiveDictionaryRow(BlackBoxTest):
     def test_session_without_an_active_dictionary(self):
-        work = Workdir()
+        work = self.workdir()
         server = Server(work).start()
-        try:
-            before = bb.store_snapshot(server)
-            _, err = bb.session(server, bb.fixture().shortest_room().messages(scans=2))
-            self.assertRpcError(err, grpc.StatusCode.FAILED_PRECONDITION, "active")
-            self.assertEqual(bb.store_snapshot(server), before)
-        finally:
-            server.kill9()
-            work.close()
+        before = bb.store_snapshot(server)
+        _, err = bb.session(server, bb.fixture().shortest_room().messages(scans=2))
+        self.assertRpcError(err, grpc.StatusCode.FAILED_PRECONDITION, "active")
+        self.assertEqual(bb.store_snapshot(server), before)
 
 
 class RetrainRows(BlackBoxTest):
@@ -393,17 +380,10 @@ class RetrainRows(BlackBoxTest):
     compressed within its limit."""
 
     def setUp(self):
-        self.work = Workdir()
-        self.servers = []
-
-    def tearDown(self):
-        for s in self.servers:
-            s.kill9()
-        self.work.close()
+        self.work = self.workdir()
 
     def served(self, config=bb.BASE_CONFIG):
         s = Server(self.work, config=config).start()
-        self.servers.append(s)
         v = bb.import_dictionary(s, bb.fixture().dictionary, activate=True).version
         return s, v
 
@@ -465,7 +445,7 @@ class AuthRows(BlackBoxTest):
 
     @classmethod
     def setUpClass(cls):
-        cls.work = Workdir()
+        cls.work = cls.class_workdir()
         conf = bb.BASE_CONFIG + "auth {\n" + "".join(
             f'  robot_tokens {{ key: "{k}" value: "{v}" }}\n' for k, v in TOKENS.items()) + (
             f'  operator_tokens {{ key: "{OPERATOR[0]}" value: "{OPERATOR[1]}" }}\n') + "}\n"
@@ -475,11 +455,6 @@ class AuthRows(BlackBoxTest):
         cls.server.stub.ActivateDictionary(
             bb.service_pb2.ActivateDictionaryRequest(version=info.version),
             timeout=bb.RPC_TIMEOUT, metadata=_operator())
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.server.kill9()
-        cls.work.close()
 
     def snapshot(self):
         s = self.server.stub
@@ -540,20 +515,14 @@ class AuthRows(BlackBoxTest):
 
 class FollowerRow(BlackBoxTest):
     def test_retrain_on_a_follower(self):
-        work = Workdir()
+        work = self.workdir()
         upstream = Server(work).start()
         follower = None
-        try:
-            bb.import_dictionary(upstream, bb.fixture().dictionary, activate=True)
-            follower = Server(work, config=bb.BASE_CONFIG +
-                              f'upstream_address: "{upstream.address}"\n').start()
-            err = self.call_error(bb.retrain, follower, from_scratch=True)
-            self.assertRpcError(err, grpc.StatusCode.FAILED_PRECONDITION, upstream.address)
-        finally:
-            if follower:
-                follower.kill9()
-            upstream.kill9()
-            work.close()
+        bb.import_dictionary(upstream, bb.fixture().dictionary, activate=True)
+        follower = Server(work, config=bb.BASE_CONFIG +
+                          f'upstream_address: "{upstream.address}"\n').start()
+        err = self.call_error(bb.retrain, follower, from_scratch=True)
+        self.assertRpcError(err, grpc.StatusCode.FAILED_PRECONDITION, upstream.address)
 
 
 class StartupRows(BlackBoxTest):
@@ -561,10 +530,7 @@ class StartupRows(BlackBoxTest):
     database; an active dictionary the laser options cannot use."""
 
     def setUp(self):
-        self.work = Workdir()
-
-    def tearDown(self):
-        self.work.close()
+        self.work = self.workdir()
 
     def start_with(self, config_text, db=None):
         conf = self.work.write("bad.conf", config_text)
@@ -638,17 +604,10 @@ class ActivationValidationRows(BlackBoxTest):
     existed, at ActivateDictionary; a dictionary with a bad τ or balance."""
 
     def setUp(self):
-        self.work = Workdir()
-        self.servers = []
-
-    def tearDown(self):
-        for s in self.servers:
-            s.kill9()
-        self.work.close()
+        self.work = self.workdir()
 
     def activate_variant(self, edit, laser=""):
         s = Server(self.work, config=bb.config(laser=laser)).start()
-        self.servers.append(s)
         good = bb.import_dictionary(s, bb.fixture().dictionary, activate=True).version
         v = bb.import_dictionary(s, bb.fixture().dictionary_variant(edit)).version
         before = bb.store_snapshot(s)

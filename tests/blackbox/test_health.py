@@ -6,7 +6,7 @@ liveness "" SERVING while the process accepts calls, readiness
 import unittest
 
 import blackbox as bb
-from blackbox import BlackBoxTest, Server, Workdir
+from blackbox import BlackBoxTest, Server
 
 grpc = None
 
@@ -22,12 +22,8 @@ def setUpModule():
 class HealthTest(BlackBoxTest):
 
     def setUp(self):
-        self.work = Workdir()
+        self.work = self.workdir()
         self.server = Server(self.work).start()
-
-    def tearDown(self):
-        self.server.kill9()
-        self.work.close()
 
     def test_standard_stubs_do_not_shadow_grpcio(self):
         import grpc_health.v1.health_pb2 as h

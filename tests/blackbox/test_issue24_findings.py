@@ -20,7 +20,7 @@ import unittest
 import urllib.request
 
 import blackbox as bb
-from blackbox import BlackBoxTest, Server, Workdir
+from blackbox import BlackBoxTest, Server
 
 grpc = None
 
@@ -36,18 +36,10 @@ def setUpModule():
 class StartupFindings(BlackBoxTest):
 
     def setUp(self):
-        self.work = Workdir()
-        self.servers = []
-
-    def tearDown(self):
-        for s in self.servers:
-            s.kill9()
-        self.work.close()
+        self.work = self.workdir()
 
     def start(self, **kw):
-        s = Server(self.work, **kw).start()
-        self.servers.append(s)
-        return s
+        return Server(self.work, **kw).start()
 
     def run_on(self, db, config=bb.BASE_CONFIG):
         conf = self.work.write("run.conf", config)
@@ -134,14 +126,9 @@ class SessionFindings(BlackBoxTest):
 
     @classmethod
     def setUpClass(cls):
-        cls.work = Workdir()
+        cls.work = cls.class_workdir()
         cls.server = Server(cls.work).start()
         cls.v1 = bb.import_dictionary(cls.server, bb.fixture().dictionary, activate=True).version
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.server.kill9()
-        cls.work.close()
 
     def setUp(self):
         self.before = bb.store_snapshot(self.server)
@@ -228,35 +215,31 @@ def _samples(text, name):
 class MetricsFinding(BlackBoxTest):
 
     def test_a_session_whose_deadline_expires_counts_as_deadline_exceeded(self):
-        work = Workdir()
+        work = self.workdir()
         port = _free_port()
         server = Server(work, config=bb.BASE_CONFIG +
                         f'metrics_address: "127.0.0.1:{port}"\n').start()
-        try:
-            bb.import_dictionary(server, bb.fixture().dictionary, activate=True)
-            feeder = bb.Feeder(idle=30)
-            feeder.send(bb.fixture().shortest_room().messages(scans=0)[0])  # start only
-            _, err = bb.session(server, feeder, timeout=1.0)  # never ends: the deadline expires
-            feeder.close()
-            self.assertRpcError(err, grpc.StatusCode.DEADLINE_EXCEEDED)
-            url = f"http://127.0.0.1:{port}/metrics"
-            count, text = 0.0, ""
-            for _ in range(50):  # the server may record the call a little later
-                with urllib.request.urlopen(url, timeout=10) as r:
-                    text = r.read().decode()
-                count = sum(v for labels, v in _samples(text, "roomcat_rpc_requests_total").items()
-                            if dict(labels).get("code") == "DEADLINE_EXCEEDED"
-                            and dict(labels).get("method", "").endswith("Session")
-                            and "Upload" not in dict(labels).get("method", ""))
-                if count >= 1:
-                    break
-                time.sleep(0.2)
-            lines = [l for l in text.splitlines() if l.startswith("roomcat_rpc_requests_total")]
-            self.assertGreaterEqual(count, 1, "no Session counted as DEADLINE_EXCEEDED:\n" +
-                                    "\n".join(lines))
-        finally:
-            server.kill9()
-            work.close()
+        bb.import_dictionary(server, bb.fixture().dictionary, activate=True)
+        feeder = bb.Feeder(idle=30)
+        feeder.send(bb.fixture().shortest_room().messages(scans=0)[0])  # start only
+        _, err = bb.session(server, feeder, timeout=1.0)  # never ends: the deadline expires
+        feeder.close()
+        self.assertRpcError(err, grpc.StatusCode.DEADLINE_EXCEEDED)
+        url = f"http://127.0.0.1:{port}/metrics"
+        count, text = 0.0, ""
+        for _ in range(50):  # the server may record the call a little later
+            with urllib.request.urlopen(url, timeout=10) as r:
+                text = r.read().decode()
+            count = sum(v for labels, v in _samples(text, "roomcat_rpc_requests_total").items()
+                        if dict(labels).get("code") == "DEADLINE_EXCEEDED"
+                        and dict(labels).get("method", "").endswith("Session")
+                        and "Upload" not in dict(labels).get("method", ""))
+            if count >= 1:
+                break
+            time.sleep(0.2)
+        lines = [l for l in text.splitlines() if l.startswith("roomcat_rpc_requests_total")]
+        self.assertGreaterEqual(count, 1, "no Session counted as DEADLINE_EXCEEDED:\n" +
+                                "\n".join(lines))
 
 
 if __name__ == "__main__":

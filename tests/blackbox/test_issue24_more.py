@@ -7,7 +7,7 @@ import sqlite3
 import unittest
 
 import blackbox as bb
-from blackbox import BlackBoxTest, Server, Workdir
+from blackbox import BlackBoxTest, Server
 
 import grpc
 
@@ -25,16 +25,11 @@ class RolesAndSessionIds(BlackBoxTest):
     @classmethod
     def setUpClass(cls):
         bb.require()
-        cls.work = Workdir()
+        cls.work = cls.class_workdir()
         conf = bb.BASE_CONFIG + "auth {\n" + "".join(
             f'  robot_tokens {{ key: "{k}" value: "{v}" }}\n' for k, v in TOKENS.items()) + (
             f'  operator_tokens {{ key: "ops" value: "{OPERATOR}" }}\n') + "}\n"
         cls.server = Server(cls.work, config=conf).start()
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.server.kill9()
-        cls.work.close()
 
     def test_a_robot_token_cannot_change_the_model_of_every_robot(self):
         err = self.call_error(self.server.stub.ImportDictionary,
@@ -70,32 +65,25 @@ class ReflectionV1(BlackBoxTest):
     def test_reflection_v1_lists_the_service(self):
         bb.require()
         from grpc_reflection.v1 import reflection_pb2, reflection_pb2_grpc
-        work = Workdir()
+        work = self.workdir()
         server = Server(work).start()
-        try:
-            stub = reflection_pb2_grpc.ServerReflectionStub(server.channel)
-            answers = list(stub.ServerReflectionInfo(
-                iter([reflection_pb2.ServerReflectionRequest(list_services=""),
-                      reflection_pb2.ServerReflectionRequest(
-                          file_containing_symbol="roomcat.v1.RoomCategorizer")]),
-                timeout=bb.RPC_TIMEOUT))
-            names = [s.name for s in answers[0].list_services_response.service]
-            self.assertIn("roomcat.v1.RoomCategorizer", names)
-            self.assertIn("grpc.reflection.v1.ServerReflection", names)
-            self.assertGreater(len(answers[1].file_descriptor_response.file_descriptor_proto), 0)
-        finally:
-            server.kill9()
-            work.close()
+        stub = reflection_pb2_grpc.ServerReflectionStub(server.channel)
+        answers = list(stub.ServerReflectionInfo(
+            iter([reflection_pb2.ServerReflectionRequest(list_services=""),
+                  reflection_pb2.ServerReflectionRequest(
+                      file_containing_symbol="roomcat.v1.RoomCategorizer")]),
+            timeout=bb.RPC_TIMEOUT))
+        names = [s.name for s in answers[0].list_services_response.service]
+        self.assertIn("roomcat.v1.RoomCategorizer", names)
+        self.assertIn("grpc.reflection.v1.ServerReflection", names)
+        self.assertGreater(len(answers[1].file_descriptor_response.file_descriptor_proto), 0)
 
 
 class DamagedStores(BlackBoxTest):
 
     def setUp(self):
         bb.require()
-        self.work = Workdir()
-
-    def tearDown(self):
-        self.work.close()
+        self.work = self.workdir()
 
     def _store_with_sessions(self):
         db = self.work.file("store.db")

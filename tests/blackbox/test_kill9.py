@@ -9,7 +9,7 @@ import time
 import unittest
 
 import blackbox as bb
-from blackbox import BlackBoxTest, Server, Workdir
+from blackbox import BlackBoxTest, Server
 
 grpc = None
 
@@ -25,13 +25,9 @@ def setUpModule():
 class Kill9Matrix(BlackBoxTest):
 
     def setUp(self):
-        self.work = Workdir()
+        self.work = self.workdir()
         self.server = Server(self.work).start()
         self.v1 = bb.import_dictionary(self.server, bb.fixture().dictionary, activate=True).version
-
-    def tearDown(self):
-        self.server.kill9()
-        self.work.close()
 
     def versions(self):
         lst = self.server.stub.ListDictionaries(bb.service_pb2.ListDictionariesRequest(),

@@ -11,7 +11,7 @@ import threading
 import unittest
 
 import blackbox as bb
-from blackbox import BlackBoxTest, Server, Workdir
+from blackbox import BlackBoxTest, Server
 
 grpc = None
 
@@ -31,13 +31,8 @@ DEADLINE_S = 3.0
 class OverloadTest(BlackBoxTest):
 
     def setUp(self):
-        self.work = Workdir()
+        self.work = self.workdir()
         self.server = None
-
-    def tearDown(self):
-        if self.server:
-            self.server.kill9()
-        self.work.close()
 
     def serve(self, max_queued_tasks):
         self.server = Server(self.work, config=f"""
