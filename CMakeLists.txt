@@ -21,7 +21,7 @@ option(ROOMCAT_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/be
 option(ROOMCAT_WERROR "Treat warnings in our own code as errors" OFF)
 # Core areas to build (all by default); a developer may narrow it while
 # another area is mid-change.
-set(ROOMCAT_CORE_AREAS "sensor;sim;laser;lmvg;matching;vision;learning;categorize;baselines;eval"
+set(ROOMCAT_CORE_AREAS "sensor;sim;laser;lmvg;matching;vision;learning;categorize;baselines;eval;rosbag"
     CACHE STRING "core/ areas to build besides common")
 set(ROOMCAT_SANITIZE "" CACHE STRING
     "Sanitizers, comma separated: address, undefined, thread (thread excludes address)")

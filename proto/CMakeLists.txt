@@ -5,7 +5,7 @@
 #                       server and the client library.
 set(ROOMCAT_MESSAGE_PROTOS
   sensor session lmvg vocabulary dataset dictionary training options
-  vision)
+  vision recording)
 set(ROOMCAT_SERVICE_PROTOS roomcat/v1/service grpc_health/v1/health grpc_reflection/v1/reflection)
 
 set(_proto_root ${CMAKE_CURRENT_SOURCE_DIR})
