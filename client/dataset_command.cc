@@ -12,6 +12,9 @@
 #include "core/common/categories.h"
 #include "core/sim/dataset.h"
 #include "core/sim/dataset_builder.h"
+#ifdef ROOMCAT_CLI_ROSBAG
+#include "client/rosbag_command.h"
+#endif
 
 namespace roomcat::client {
 namespace {
@@ -32,6 +35,9 @@ void Usage() {
                "                             [--threads T]\n"
                "       roomcat dataset stats DIR\n"
                "       roomcat dataset plans [--plans DIR]\n"
+               "       roomcat dataset import-rosbag BAG... --out DIR [options]\n"
+               "       roomcat dataset export-rosbag ROOM_DIR... --out BAG "
+               "[--format ros2|ros1]\n"
                "  --plans defaults to %s, --images to %s (generated images "
                "when absent)\n",
                kDefaultPlans, kDefaultImages);
@@ -266,6 +272,10 @@ int RunDatasetCommand(const std::vector<std::string>& args) {
   if (args[0] == "build") return Build(rest);
   if (args[0] == "stats") return Stats(rest);
   if (args[0] == "plans") return Plans(rest);
+#ifdef ROOMCAT_CLI_ROSBAG
+  if (args[0] == "import-rosbag") return RunImportRosbag(rest);
+  if (args[0] == "export-rosbag") return RunExportRosbag(rest);
+#endif
   Usage();
   return 2;
 }

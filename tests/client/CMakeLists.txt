@@ -36,3 +36,14 @@ if(TARGET roomcat_cli_service_eval)
       ROOMCATD_BIN="$<TARGET_FILE:roomcatd>")
   add_dependencies(roomcat_service_eval_test roomcatd)
 endif()
+# `roomcat dataset import-rosbag` over ../shared/data/rosbags (skips when
+# absent), the imported rooms categorized by a real roomcatd (issue 26).
+if(TARGET roomcat_cli_rosbag AND TARGET roomcat_testing_rooms)
+  roomcat_add_test(roomcat_rosbag_command_test
+    SOURCES rosbag_command_test.cc
+    DEPS roomcat_testing_rooms)
+  target_compile_definitions(roomcat_rosbag_command_test PRIVATE
+      ROOMCATD_BIN="$<TARGET_FILE:roomcatd>"
+      ROOMCAT_BIN="$<TARGET_FILE:roomcat>")
+  add_dependencies(roomcat_rosbag_command_test roomcatd roomcat)
+endif()
