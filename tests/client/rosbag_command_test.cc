@@ -42,6 +42,59 @@ fs::path OnlyRoom(const fs::path& dataset) {
   return rooms.empty() ? fs::path() : rooms[0];
 }
 
+fs::path MadeDir(const fs::path& dir) {
+  fs::create_directories(dir);
+  return dir;
+}
+
+// A roomcatd on loopback serving a dictionary trained on a tiny procedural
+// dataset in `dir`.
+class Server {
+ public:
+  explicit Server(const fs::path& dir)
+      : process_({ROOMCATD_BIN, "--listen", "127.0.0.1:0", "--db",
+                  (MadeDir(dir) / "roomcat.db").string()}) {
+    auto tiny = testing::BuildTinyDataset(dir / "train");
+    EXPECT_TRUE(tiny.ok()) << tiny.status().ToString();
+    const fs::path dict = dir / "dict.pb";
+    auto train = RunProcess({ROOMCAT_BIN, "train", "--dataset", tiny->string(), "--out",
+                             dict.string(), "--threads", "1"},
+                            600);
+    EXPECT_EQ(train.exit_code, 0) << train.err;
+    auto line = process_.ReadLine(60);
+    EXPECT_TRUE(line.has_value()) << "roomcatd printed nothing";
+    const std::string prefix = "roomcatd listening on ";
+    EXPECT_EQ(line.value_or("").rfind(prefix, 0), 0u) << line.value_or("");
+    address_ = line.value_or("").substr(prefix.size());
+    auto imported = Run({"dict", "import", dict.string()});
+    EXPECT_EQ(imported.exit_code, 0) << imported.err;
+    std::smatch m;
+    EXPECT_TRUE(std::regex_search(imported.out, m, std::regex("imported as (\\S+)")))
+        << imported.out;
+    EXPECT_EQ(Run({"dict", "activate", m[1].str()}).exit_code, 0);
+  }
+  ~Server() {
+    process_.Signal(SIGTERM);
+    EXPECT_EQ(process_.Wait(60), 0);
+  }
+  testing::ProcessResult Run(std::vector<std::string> args) {
+    args.insert(args.begin(), {ROOMCAT_BIN, "--server", address_, "--deadline", "600"});
+    return RunProcess(args, 900);
+  }
+
+ private:
+  ChildProcess process_;
+  std::string address_;
+};
+
+// The answer columns of a labelled room's `roomcat categorize` row (fused,
+// laser | vision distributions, counts), without the room id and truth.
+std::string AnswerOf(const std::string& out, const std::string& id) {
+  std::smatch row;
+  if (!std::regex_search(out, row, std::regex(id + "\\s+\\S+\\s+(.*)"))) return "";
+  return row[1].str();
+}
+
 TEST(RosbagCommandTest, ExportThenImportThroughTheCli) {
   TempDir dir;
   auto dataset = testing::BuildTinyDataset(dir.path());
@@ -60,6 +113,20 @@ TEST(RosbagCommandTest, ExportThenImportThroughTheCli) {
     auto stats = RunProcess({ROOMCAT_BIN, "dataset", "stats", out.string()});
     EXPECT_EQ(stats.exit_code, 0) << stats.err;
     EXPECT_NE(stats.out.find("kitchen"), std::string::npos) << stats.out;
+  }
+  // The round trip gives the same categorization (same dictionary).
+  {
+    Server server(dir / "server");
+    const std::string id = room.filename().string();
+    const std::string bag_id_ros2 = "room-ros2", bag_id_ros1 = "room-ros1";
+    auto answer = server.Run({"categorize", room.string(),
+                              (dir / "imported-ros2" / "rooms" / bag_id_ros2).string(),
+                              (dir / "imported-ros1" / "rooms" / bag_id_ros1).string()});
+    ASSERT_EQ(answer.exit_code, 0) << answer.err;
+    const std::string original = AnswerOf(answer.out, id);
+    ASSERT_FALSE(original.empty()) << answer.out;
+    EXPECT_EQ(AnswerOf(answer.out, bag_id_ros2), original) << answer.out;
+    EXPECT_EQ(AnswerOf(answer.out, bag_id_ros1), original) << answer.out;
   }
   // A second export over an existing bag, an import over a full folder.
   auto again = RunProcess({ROOMCAT_BIN, "dataset", "export-rosbag", room.string(), "--out",
@@ -103,35 +170,10 @@ TEST(RosbagCommandTest, EveryRealBagImportsAndRoomcatdAnswersEachRoom) {
     rooms.push_back(OnlyRoom(out));
   }
 
-  auto tiny = testing::BuildTinyDataset(dir / "train");
-  ASSERT_TRUE(tiny.ok()) << tiny.status().ToString();
-  const fs::path dict = dir / "dict.pb";
-  auto train = RunProcess({ROOMCAT_BIN, "train", "--dataset", tiny->string(), "--out",
-                           dict.string(), "--threads", "1"},
-                          600);
-  ASSERT_EQ(train.exit_code, 0) << train.err;
-
-  ChildProcess server({ROOMCATD_BIN, "--listen", "127.0.0.1:0", "--db",
-                       (dir / "roomcat.db").string()});
-  auto line = server.ReadLine(60);
-  ASSERT_TRUE(line.has_value()) << "roomcatd printed nothing";
-  const std::string prefix = "roomcatd listening on ";
-  ASSERT_EQ(line->rfind(prefix, 0), 0u) << *line;
-  const std::string address = line->substr(prefix.size());
-  auto cli = [&](std::vector<std::string> args) {
-    args.insert(args.begin(), {ROOMCAT_BIN, "--server", address, "--deadline", "600"});
-    return RunProcess(args, 900);
-  };
-  auto imported = cli({"dict", "import", dict.string()});
-  ASSERT_EQ(imported.exit_code, 0) << imported.err;
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(imported.out, m, std::regex("imported as (\\S+)")))
-      << imported.out;
-  ASSERT_EQ(cli({"dict", "activate", m[1].str()}).exit_code, 0);
-
+  Server server(dir / "server");
   std::vector<std::string> args = {"categorize"};
   for (const auto& r : rooms) args.push_back(r.string());
-  auto answer = cli(args);
+  auto answer = server.Run(args);
   std::printf("%s%s", answer.out.c_str(), answer.err.c_str());
   ASSERT_EQ(answer.exit_code, 0) << answer.err;
   for (const auto& r : rooms) {
@@ -143,8 +185,6 @@ TEST(RosbagCommandTest, EveryRealBagImportsAndRoomcatdAnswersEachRoom) {
         << answer.out;
     EXPECT_GT(std::stoi(row[1].str()), 0) << id << ": no laser vote (no LMVG)";
   }
-  server.Signal(SIGTERM);
-  EXPECT_EQ(server.Wait(60), 0);
 }
 
 }  // namespace

@@ -8,6 +8,9 @@
 #include <cmath>
 #include <fstream>
 
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/rosbag/messages.h"
 #include "core/rosbag/ros1_bag.h"
 #include "tests/core/rosbag/bag_fixtures.h"
 #include "tests/testing/temp_dir.h"
@@ -212,6 +215,52 @@ TEST(RoomImportTest, Ros1ExportThenImportGivesTheSameScansAndOdometry) {
     EXPECT_NEAR(again->odometry[i].pose.yaw, stored->session.odometry[i].pose.yaw, 1e-9);
   }
   EXPECT_EQ(again->image_bytes.size(), 1u);
+}
+
+}  // namespace
+}  // namespace roomcat::rosbag
+
+namespace roomcat::rosbag {
+namespace {
+
+TEST(RoomImportTest, RawImagesAreStoredAsPngWithTheirPixels) {
+  TempDir dir;
+  testing::Recording rec;
+  rec.image = false;
+  auto w = Ros1BagWriter::Create(dir / "raw.bag");
+  ASSERT_TRUE(testing::WriteRecording(**w, rec).ok());
+  ASSERT_TRUE((*w)->AddTopic("/camera/image_raw", "sensor_msgs/Image").ok());
+  sensor::Image raw;
+  raw.width = 4;
+  raw.height = 2;
+  raw.encoding = "rgb8";
+  raw.step = 12;
+  for (int i = 0; i < 8; ++i) raw.data += std::string{char(200), char(i * 10), char(5)};
+  for (int i = 0; i < 3; ++i) {
+    const double t = rec.start + i;
+    ASSERT_TRUE((*w)->Write("/camera/image_raw", StampToNanos(t),
+                            EncodeImage(raw, t, Dialect::kRos1, "camera"))
+                    .ok());
+  }
+  ASSERT_TRUE((*w)->Close().ok());
+  auto bag = Ros1BagReader::Open(dir / "raw.bag");
+  ASSERT_TRUE(bag.ok());
+  ImportOptions o;
+  o.max_images = 2;  // of 3
+  auto room = ImportRoom(**bag, "raw", "raw.bag", o);
+  ASSERT_TRUE(room.ok()) << room.status().ToString();
+  EXPECT_EQ(room->recording.image_topic(), "/camera/image_raw");
+  EXPECT_EQ(room->recording.image_messages(), 3);
+  ASSERT_EQ(room->metadata.images_size(), 2);
+  EXPECT_EQ(room->metadata.images(1), "001.png");
+  const std::string& png = room->image_bytes[0];
+  const cv::Mat m = cv::imdecode(std::vector<uchar>(png.begin(), png.end()), cv::IMREAD_COLOR);
+  ASSERT_EQ(m.cols, 4);
+  ASSERT_EQ(m.rows, 2);
+  const auto px = m.at<cv::Vec3b>(0, 3);  // BGR of rgb (200, 30, 5)
+  EXPECT_EQ(px[2], 200);
+  EXPECT_EQ(px[1], 30);
+  EXPECT_EQ(px[0], 5);
 }
 
 }  // namespace
