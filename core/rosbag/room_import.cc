@@ -100,6 +100,22 @@ Result<std::string> EncodeRawAsPng(const sensor::Image& im) {
   return std::string(png.begin(), png.end());
 }
 
+// base -> laser by chaining the transforms up from the laser's frame.
+std::optional<sensor::Pose2D> LaserMount(const std::map<std::string, Transform>& tree,
+                                         const std::string& laser_frame,
+                                         const std::string& base_frame) {
+  sensor::Pose2D pose;
+  std::string f = laser_frame;
+  for (size_t depth = 0; depth <= tree.size(); ++depth) {
+    if (f == base_frame) return pose;
+    const auto it = tree.find(f);
+    if (it == tree.end()) return std::nullopt;
+    pose = sensor::Compose(it->second.pose, pose);
+    f = it->second.parent;
+  }
+  return std::nullopt;  // a cycle
+}
+
 struct OdometryChoice {
   std::string source;  // "topic", "tf", "none"
   std::string topic;
@@ -179,6 +195,14 @@ Result<ImportedRoom> ImportRoom(BagReader& bag, const std::string& room_id,
   const Dialect d = bag.dialect();
   std::set<std::string> wanted = {o.scan_topic};
   if (!odom.topic.empty()) wanted.insert(odom.topic);
+  std::set<std::string> tf_topics;
+  for (const std::string& t : {o.tf_topic, o.tf_static_topic}) {
+    const BagTopic* bt = FindTopic(bag, t);
+    if (bt && KindOfType(bt->type) == MessageKind::kTf) tf_topics.insert(t);
+  }
+  wanted.insert(tf_topics.begin(), tf_topics.end());
+  // child frame -> (parent, pose): the first transform seen of each frame.
+  std::map<std::string, Transform> tree;
   if (!image_topic.empty()) wanted.insert(image_topic);
   int64_t no_returns = 0, beams = 0;
   int fixed_scans = 0;
@@ -202,12 +226,16 @@ Result<ImportedRoom> ImportRoom(BagReader& bag, const std::string& room_id,
       if (!od.ok()) return MessageError(od.status(), m);
       od->stamp = StampOr(od->stamp, m.time_ns);
       odometry.push_back(*od);
-    } else if (m.topic == odom.topic) {
+    } else if (tf_topics.count(std::string(m.topic))) {
       auto tf = DecodeTf(m.data, d);
       if (!tf.ok()) return MessageError(tf.status(), m);
       for (const auto& t : *tf) {
         if (t.parent == o.odom_frame && t.child == o.base_frame) {
-          odometry.push_back({StampOr(t.stamp, m.time_ns), t.pose, std::nullopt});
+          if (m.topic == odom.topic) {
+            odometry.push_back({StampOr(t.stamp, m.time_ns), t.pose, std::nullopt});
+          }
+        } else {
+          tree.emplace(t.child, t);
         }
       }
     } else if (m.topic == image_topic) {
@@ -241,11 +269,16 @@ Result<ImportedRoom> ImportRoom(BagReader& bag, const std::string& room_id,
                                    o.base_frame + " transform"
                              : "topic " + odom.topic + " has no messages");
   }
+  const std::optional<sensor::Pose2D> mount =
+      LaserMount(tree, room.scans.front().frame_id, o.base_frame);
   size_t k = 0;
   for (const auto& s : room.scans) {
-    room.odometry.push_back(
-        {s.stamp, odometry.empty() ? sensor::Pose2D{} : PoseAt(odometry, s.stamp, &k),
-         std::nullopt});
+    sensor::Pose2D pose;
+    if (!odometry.empty()) {
+      pose = PoseAt(odometry, s.stamp, &k);
+      if (mount) pose = sensor::Compose(pose, *mount);
+    }
+    room.odometry.push_back({s.stamp, pose, std::nullopt});
   }
 
   // Images: evenly spaced when there are more than max_images.
@@ -320,6 +353,13 @@ Result<ImportedRoom> ImportRoom(BagReader& bag, const std::string& room_id,
   r.set_no_return_beams(no_returns);
   r.set_total_beams(beams);
   r.set_angle_max_fixed_scans(fixed_scans);
+  r.set_laser_frame(first.frame_id);
+  if (mount && !odometry.empty()) {
+    r.set_laser_mount_applied(true);
+    r.set_laser_mount_x(mount->x);
+    r.set_laser_mount_y(mount->y);
+    r.set_laser_mount_yaw(mount->yaw);
+  }
   return room;
 }
 

@@ -9,8 +9,9 @@
 // scan over [0, 2*pi]) gets the angle_max its ranges imply, noted in
 // RoomRecording.angle_max_fixed_scans.
 // Each scan gets the odometry pose at its stamp, interpolated as
-// laser::OdometryAtScans does; a bag without odometry gets (0, 0, 0) poses
-// and RoomRecording.laser_only.
+// laser::OdometryAtScans does, composed with the laser's mounting when the
+// bag's transforms give it (so the pose is the laser's); a bag without
+// odometry gets (0, 0, 0) poses and RoomRecording.laser_only.
 
 #include <filesystem>
 #include <memory>
@@ -38,6 +39,9 @@ struct ImportOptions {
   std::string odom_topic = "/odom";
   bool odom_topic_given = false;  // an absent topic the user named is an error
   std::string tf_topic = "/tf";
+  // The laser's mounting (base_frame -> the scans' frame_id) is looked up in
+  // these transforms and tf_topic's; without one, poses are the base's.
+  std::string tf_static_topic = "/tf_static";
   std::string odom_frame = "odom";
   std::string base_frame = "base_link";
   // Images: empty = the bag's only Image / CompressedImage topic, if it has

@@ -9,6 +9,8 @@
 
 namespace roomcat::rosbag::testing {
 
+const sensor::Pose2D kLaserMount = {0.1, 0.02, std::numbers::pi / 2};
+
 sensor::LaserScan NeatoScan(double t) {
   sensor::LaserScan s;
   s.stamp = t;
@@ -57,8 +59,8 @@ Status WriteRecording(BagWriter& w, const Recording& r) {
           EncodeOdometry({t, RecordingPose(r, t), std::nullopt}, d, "odom", "base_link")));
     }
     if (r.tf) {
-      // A transform the importer must skip, then the one it reads.
-      std::vector<Transform> tf = {{t, "base_link", "base_laser_link", {0.1, 0, 0}},
+      // The laser's mounting (turned 90°, as a TurtleBot 4's), then odometry.
+      std::vector<Transform> tf = {{t, "base_link", "base_laser_link", kLaserMount},
                                    {t, "odom", "base_link", RecordingPose(r, t)}};
       RC_RETURN_IF_ERROR(w.Write("/tf", ns(t), EncodeTf(tf, d)));
     }

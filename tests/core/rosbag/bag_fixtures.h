@@ -17,12 +17,15 @@ sensor::LaserScan NeatoScan(double t);
 // A PNG of 8 x 6 pixels.
 std::string TinyPng();
 
+// base_link -> base_laser_link in the recordings with tf.
+extern const sensor::Pose2D kLaserMount;
+
 struct Recording {
   int scans = 30;
   double scan_period = 0.2;  // s
   double start = 1000.0;     // header stamp of the first scan
   bool odometry = true;      // nav_msgs/Odometry on /odom at twice the scan rate
-  bool tf = false;           // odom -> base_link on /tf instead
+  bool tf = false;  // odom -> base_link and base_link -> base_laser_link on /tf instead
   bool image = true;         // CompressedImage on /camera/image_raw/compressed
 };
 

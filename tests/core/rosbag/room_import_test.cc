@@ -77,7 +77,7 @@ TEST(RoomImportTest, NeatoZerosBecomeNoReturnAndOdometryIsTakenAtEachScan) {
   EXPECT_EQ(Entries(dir.path()).size(), 2u) << "neato.bag and out, no temporary folder";
 }
 
-TEST(RoomImportTest, OdometryFromTfWhenTheBagHasNoOdometryTopic) {
+TEST(RoomImportTest, OdometryFromTfWhenTheBagHasNoOdometryTopicComposedWithTheLaserMount) {
   TempDir dir;
   testing::Recording rec;
   rec.odometry = false;
@@ -87,8 +87,17 @@ TEST(RoomImportTest, OdometryFromTfWhenTheBagHasNoOdometryTopic) {
   ASSERT_TRUE(room.ok()) << room.status().ToString();
   EXPECT_EQ(room->recording.odometry_source(), "tf");
   EXPECT_EQ(room->recording.odometry_topic(), "/tf odom->base_link");
-  const auto want = testing::RecordingPose(rec, room->scans.back().stamp);
-  EXPECT_NEAR(room->odometry.back().pose.x, want.x, 1e-9);
+  EXPECT_TRUE(room->recording.laser_mount_applied());
+  EXPECT_EQ(room->recording.laser_frame(), "base_laser_link");
+  EXPECT_NEAR(room->recording.laser_mount_yaw(), testing::kLaserMount.yaw, 1e-12);
+  // Each pose is the laser's: the robot's odometry ⊕ the mount.
+  for (size_t i = 0; i < room->scans.size(); ++i) {
+    const auto want = sensor::Compose(testing::RecordingPose(rec, room->scans[i].stamp),
+                                      testing::kLaserMount);
+    EXPECT_NEAR(room->odometry[i].pose.x, want.x, 1e-9);
+    EXPECT_NEAR(room->odometry[i].pose.y, want.y, 1e-9);
+    EXPECT_NEAR(room->odometry[i].pose.yaw, want.yaw, 1e-9);
+  }
 }
 
 TEST(RoomImportTest, ALaserOnlyBagImportsWithZeroPosesAndSaysSo) {
