@@ -165,8 +165,15 @@ Status Rosbag2Reader::ForEach(const std::set<std::string>& topics,
       if (topics.count(ids->ColumnText(1))) wanted[ids->ColumnInt(0)] = ids->ColumnText(1);
     }
     ids.reset();
-    RC_ASSIGN_OR_RETURN(
-        auto q, db.Prepare("SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp, id"));
+    if (wanted.empty()) continue;
+    // Only the wanted topics' rows are read (a camera topic's blobs are not).
+    std::string ids_sql;
+    for (const auto& [id, name] : wanted) {
+      ids_sql += (ids_sql.empty() ? "" : ",") + std::to_string(id);
+    }
+    RC_ASSIGN_OR_RETURN(auto q, db.Prepare("SELECT topic_id, timestamp, data FROM messages WHERE "
+                                           "topic_id IN (" + ids_sql +
+                                           ") ORDER BY timestamp, id"));
     for (;;) {
       auto row = q->Step();
       if (!row.ok()) return row.status().WithContext(paths_[i].string());

@@ -214,8 +214,8 @@ Result<ImportedRoom> ImportRoom(BagReader& bag, const std::string& room_id,
       const int expected = sensor::ExpectedBeamCount(*scan);
       if (scan->size() > 1 && expected > 0 && std::abs(expected - scan->size()) == 1) {
         if (fixed_scans++ == 0) room.recording.set_recorded_angle_max(scan->angle_max);
-        scan->angle_max = static_cast<float>(scan->angle_min + static_cast<double>(scan->size() - 1) *
-                                                                   scan->angle_increment);
+        const double span = static_cast<double>(scan->size() - 1) * scan->angle_increment;
+        scan->angle_max = static_cast<float>(scan->angle_min + span);
       }
       if (Status s = sensor::ValidateLaserScan(*scan); !s.ok()) return MessageError(s, m);
       beams += scan->size();

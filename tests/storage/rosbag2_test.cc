@@ -61,7 +61,8 @@ TEST(Rosbag2Test, ABagBuiltWithSqliteAloneImports) {
                          "NOT NULL);"
                          "CREATE TABLE messages(id INTEGER PRIMARY KEY,topic_id INTEGER NOT NULL,"
                          "timestamp INTEGER NOT NULL, data BLOB NOT NULL);"
-                         "INSERT INTO topics VALUES(1,'/scan','sensor_msgs/msg/LaserScan','cdr','');",
+                         "INSERT INTO topics "
+                         "VALUES(1,'/scan','sensor_msgs/msg/LaserScan','cdr','');",
                          nullptr, nullptr, nullptr),
             SQLITE_OK);
   sensor::LaserScan scan = rosbag::testing::NeatoScan(7.0);
