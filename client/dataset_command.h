@@ -12,6 +12,7 @@ namespace roomcat::client {
 //         [--scans-per-tour N] [--threads T]
 //   stats DIR
 //   plans [--plans DIR]       per-category counts and sizes over all r2v plans
+//   import-rosbag, export-rosbag   ROS bags in and out (client/rosbag_command.h)
 // Exit code 0 on success, 1 on failure, 2 on bad usage.
 int RunDatasetCommand(const std::vector<std::string>& args);
 
