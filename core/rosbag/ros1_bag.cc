@@ -177,11 +177,7 @@ Status Ros1BagReader::ReadIndex() {
   }
   RC_ASSIGN_OR_RETURN(std::string_view index_pos_field, Field(header, "index_pos", 8, where));
   const uint64_t index_pos = U64At(index_pos_field, 0);
-  if (index_pos == 0) {
-    return FailedPreconditionError(where +
-                                   ": the bag has no index (index_pos 0: the recording did not "
-                                   "finish); ROS 1's `rosbag reindex` repairs it");
-  }
+  if (index_pos == 0) return ScanUnindexed(header.end);
   if (index_pos >= f.size()) {
     return DataLossError(where + ": truncated: the index starts at byte " +
                          std::to_string(index_pos) + ", the file has " +
@@ -215,6 +211,43 @@ Status Ros1BagReader::ReadIndex() {
   }
   for (const auto& [topic, type] : types) topics_.push_back({topic, type, counts[topic]});
   std::sort(chunk_positions_.begin(), chunk_positions_.end());
+  return Status::Ok();
+}
+
+// A bag whose recording did not finish (index_pos 0, as `rosbag record`
+// leaves a killed .bag.active): its chunks are found by walking every
+// record, connections from the chunks' own connection records.
+Status Ros1BagReader::ScanUnindexed(size_t first_record) {
+  const std::string where = path_.string() + " (unindexed)";
+  const std::string_view f = file_;
+  std::map<std::string, int64_t> counts;
+  std::map<std::string, std::string> types;
+  for (size_t at = first_record; at < f.size();) {
+    RC_ASSIGN_OR_RETURN(Record rec, ReadRecord(f, at, 0, where));
+    RC_ASSIGN_OR_RETURN(uint8_t op, Op(rec, where));
+    if (op == kOpChunk) {
+      RC_ASSIGN_OR_RETURN(std::string_view compression, Field(rec, "compression", 0, where));
+      chunk_positions_.push_back(at);
+      const size_t base = rec.end - rec.data.size();
+      for (size_t in = 0; compression == "none" && in < rec.data.size();) {
+        RC_ASSIGN_OR_RETURN(Record inner, ReadRecord(rec.data, in, base, where));
+        RC_ASSIGN_OR_RETURN(uint8_t iop, Op(inner, where));
+        RC_ASSIGN_OR_RETURN(std::string_view conn, Field(inner, "conn", 4, where));
+        if (iop == kOpConnection) {
+          RC_ASSIGN_OR_RETURN(std::string_view topic, Field(inner, "topic", 0, where));
+          RC_ASSIGN_OR_RETURN(std::string type, ConnectionType(inner.data, where));
+          connection_topic_[U32At(conn, 0)] = std::string(topic);
+          types.emplace(std::string(topic), type);
+        } else if (iop == kOpMessageData) {
+          const auto it = connection_topic_.find(U32At(conn, 0));
+          if (it != connection_topic_.end()) ++counts[it->second];
+        }
+        in = inner.end;
+      }
+    }
+    at = rec.end;
+  }
+  for (const auto& [topic, type] : types) topics_.push_back({topic, type, counts[topic]});
   return Status::Ok();
 }
 

@@ -6,7 +6,9 @@
 // data; messages live in chunks, the index at the end names the chunks and
 // connections. The reader walks the index (the bag header's index_pos, then
 // the chunk infos' chunk_pos) instead of every record, so an index-data
-// record with a wrong length does not throw it off. Uncompressed chunks only
+// record with a wrong length does not throw it off; a bag without an index
+// (a recording that did not finish) is read by walking every record.
+// Uncompressed chunks only
 // (bz2 and lz4 chunks are refused by name). The legacy V1.2 format is
 // refused by name. Errors name the byte offset in the file.
 
@@ -33,6 +35,7 @@ class Ros1BagReader : public BagReader {
  private:
   Ros1BagReader() = default;
   Status ReadIndex();
+  Status ScanUnindexed(size_t first_record);
 
   std::filesystem::path path_;
   std::string file_;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -100,6 +101,33 @@ TEST(Ros1BagTest, ACompressedChunkIsRefusedNamingTheCompression) {
   Status s = (*r)->ForEach({"/scan"}, [](const BagMessage&) { return Status::Ok(); });
   EXPECT_EQ(s.code(), StatusCode::kUnimplemented) << s.ToString();
   EXPECT_NE(s.message().find("bz2x-compressed"), std::string::npos) << s.message();
+}
+
+TEST(Ros1BagTest, ABagWithoutAnIndexIsReadByWalkingItsRecords) {
+  roomcat::testing::TempDir dir;
+  std::string bytes = ReadAll(WriteBag(dir / "whole.bag"));
+  // What a killed `rosbag record` leaves: index_pos 0, nothing after the chunk.
+  const size_t field = bytes.find("index_pos=");
+  ASSERT_NE(field, std::string::npos);
+  bytes.replace(field + 10, 8, std::string(8, '\0'));
+  // The chunk follows the magic line and the 4096-byte bag header record.
+  auto u32 = [&](size_t at) {
+    uint32_t v;
+    std::memcpy(&v, bytes.data() + at, 4);
+    return size_t{v};
+  };
+  const size_t chunk = 13 + 4096;
+  const size_t header_len = u32(chunk);
+  const size_t chunk_end = chunk + 4 + header_len + 4 + u32(chunk + 4 + header_len);
+  WriteAll(dir / "active.bag", bytes.substr(0, chunk_end));
+  auto r = Ros1BagReader::Open(dir / "active.bag");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  int scans = 0;
+  ASSERT_TRUE((*r)->ForEach({"/scan"}, [&](const BagMessage&) {
+                  ++scans;
+                  return Status::Ok();
+                }).ok());
+  EXPECT_EQ(scans, 30);
 }
 
 TEST(Ros1BagTest, NotABagIsRefused) {
