@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 #include <random>
+#include <set>
 
 #include "client/parse_number.h"
 #include "core/rosbag/ros1_bag.h"
@@ -22,8 +23,9 @@ constexpr char kImportUsage[] =
     "         [--scan-topic T] [--odom-topic T|none] [--tf-topic T] [--odom-frame F]\n"
     "         [--base-frame F] [--image-topic T|none] [--max-images N]\n"
     "  One room per BAG: a ROS 1 bag (format 2.0) or a rosbag2 sqlite3 bag (its folder\n"
-    "  or .db3). --label, --from and --to (seconds from the bag's first scan) apply to\n"
-    "  the bags after them; no --label = unknown category. Defaults: --scan-topic /scan,\n"
+    "  or .db3). --label, --from and --to (seconds from the bag's first scan; --to end)\n"
+    "  apply to the bags after them, so one bag named twice gives two rooms (ids -2,\n"
+    "  -3, ...); no --label = unknown category. Defaults: --scan-topic /scan,\n"
     "  --odom-topic /odom (when absent: the --odom-frame odom -> --base-frame base_link\n"
     "  transforms of --tf-topic /tf; when absent too: laser-only), images from the\n"
     "  bag's only image topic, at most --max-images 50.\n";
@@ -87,6 +89,8 @@ int RunImportRosbag(const std::vector<std::string>& args) {
       out = v;
     } else if (a == "--label") {
       label = v == "unknown" ? "" : v;
+    } else if (a == "--to" && v == "end") {
+      to.reset();
     } else if (a == "--from" || a == "--to") {
       if (!ParseNumber(v, &x) || x < 0) {
         std::fprintf(stderr, "roomcat dataset import-rosbag: %s must be seconds >= 0\n",
@@ -127,6 +131,7 @@ int RunImportRosbag(const std::vector<std::string>& args) {
   const auto t0 = std::chrono::steady_clock::now();
   auto writer = rosbag::DatasetWriter::Begin(out);
   if (!writer.ok()) return Fail("import-rosbag", writer.status());
+  std::set<std::string> used_ids;
   for (const auto& b : bags) {
     const auto tb = std::chrono::steady_clock::now();
     rosbag::ImportOptions o = base;
@@ -136,7 +141,11 @@ int RunImportRosbag(const std::vector<std::string>& args) {
     auto bag = OpenBag(b.path);
     if (!bag.ok()) return Fail("import-rosbag", bag.status());
     fs::path name = b.path.filename().empty() ? b.path.parent_path() : b.path;
-    const std::string room_id = rosbag::RoomIdFromBag(name);
+    std::string room_id = rosbag::RoomIdFromBag(name);
+    for (int n = 2; used_ids.count(room_id); ++n) {
+      room_id = rosbag::RoomIdFromBag(name) + "-" + std::to_string(n);
+    }
+    used_ids.insert(room_id);
     auto room = rosbag::ImportRoom(**bag, room_id, name.filename().string(), o);
     if (!room.ok()) return Fail("import-rosbag", room.status().WithContext(b.path.string()));
     if (Status s = (*writer)->AddRoom(*room); !s.ok()) return Fail("import-rosbag", s);

@@ -218,8 +218,6 @@ Result<ImportedRoom> ImportRoom(BagReader& bag, const std::string& room_id,
         scan->angle_max = static_cast<float>(scan->angle_min + span);
       }
       if (Status s = sensor::ValidateLaserScan(*scan); !s.ok()) return MessageError(s, m);
-      beams += scan->size();
-      no_returns += MarkNoReturns(&*scan);
       room.scans.push_back(std::move(*scan));
     } else if (m.topic == odom.topic && odom.source == "topic") {
       auto od = DecodeOdometry(m.data, d);
@@ -262,6 +260,10 @@ Result<ImportedRoom> ImportRoom(BagReader& bag, const std::string& room_id,
     return InvalidArgumentError("no scan of " + o.scan_topic + " in the time range");
   }
   std::erase_if(images, [&](const auto& im) { return *im.stamp < from || *im.stamp > to; });
+  for (auto& scan : room.scans) {
+    beams += scan.size();
+    no_returns += MarkNoReturns(&scan);
+  }
 
   if (odom.source != "none" && odometry.empty()) {
     return NotFoundError(odom.source == "tf"
@@ -306,7 +308,8 @@ Result<ImportedRoom> ImportRoom(BagReader& bag, const std::string& room_id,
 
   md.set_room_id(room_id);
   md.set_category(o.label);
-  md.set_flat_id(room_id);
+  // Rooms cut from one bag (time ranges) share its flat: they are correlated.
+  md.set_flat_id(RoomIdFromBag(bag_name));
   md.set_source("rosbag:" + bag_name);
   md.set_scans(static_cast<int>(room.scans.size()));
   md.set_laser_file(sim::kLaserFile);

@@ -128,6 +128,23 @@ TEST(RosbagCommandTest, ExportThenImportThroughTheCli) {
     EXPECT_EQ(AnswerOf(answer.out, bag_id_ros2), original) << answer.out;
     EXPECT_EQ(AnswerOf(answer.out, bag_id_ros1), original) << answer.out;
   }
+  // One bag, two time ranges, two labels: two rooms of one flat.
+  {
+    const std::string bag = (dir / "room-ros2").string();
+    auto two = RunProcess({ROOMCAT_BIN, "dataset", "import-rosbag", "--label", "corridor", "--to",
+                           "1.5", bag, "--label", "toilet", "--from", "1.6", "--to", "end", bag,
+                           "--out", (dir / "two").string()});
+    ASSERT_EQ(two.exit_code, 0) << two.err;
+    EXPECT_NE(two.out.find("room room-ros2: "), std::string::npos) << two.out;
+    EXPECT_NE(two.out.find("room room-ros2-2: "), std::string::npos) << two.out;
+    std::smatch a, b;
+    ASSERT_TRUE(std::regex_search(two.out, a, std::regex("room-ros2: (\\d+) scans")));
+    ASSERT_TRUE(std::regex_search(two.out, b, std::regex("room-ros2-2: (\\d+) scans")));
+    EXPECT_EQ(std::stoi(a[1].str()) + std::stoi(b[1].str()), 40) << two.out;
+    auto stats = RunProcess({ROOMCAT_BIN, "dataset", "stats", (dir / "two").string()});
+    EXPECT_NE(stats.out.find("corridor"), std::string::npos) << stats.out;
+    EXPECT_NE(stats.out.find("toilet"), std::string::npos) << stats.out;
+  }
   // A second export over an existing bag, an import over a full folder.
   auto again = RunProcess({ROOMCAT_BIN, "dataset", "export-rosbag", room.string(), "--out",
                            (dir / "room-ros2").string()});
