@@ -30,6 +30,9 @@ void Usage() {
                "                             [--rooms-per-category K] "
                "[--scans-per-tour N]\n"
                "                             [--threads T]\n"
+               "                             [--laser-model urg-04lx|lidar-360|scanner-270]\n"
+               "                             [--dropout-rate R] [--dark-segments F]\n"
+               "                             [--range-noise F] [--odometry-noise-scale S]\n"
                "       roomcat dataset stats DIR\n"
                "       roomcat dataset plans [--plans DIR]\n"
                "  --plans defaults to %s, --images to %s (generated images "
@@ -51,6 +54,10 @@ int Build(const std::vector<std::string>& args) {
   o.plans_dir = kDefaultPlans;
   o.images_dir = kDefaultImages;
   bool have_preset = false, have_seed = false;
+  // Sensor options (core/sim/DATASET.md "Sensors"), applied after the loop
+  // so that their order does not matter.
+  std::string laser_model = "urg-04lx";
+  double dropout_rate = -1, range_noise = -1;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (i + 1 >= args.size()) {
@@ -84,6 +91,21 @@ int Build(const std::vector<std::string>& args) {
         o.images = "places365";
         o.images_dir = v;
       }
+    } else if (a == "--laser-model") {
+      laser_model = v;
+    } else if (a == "--dropout-rate" || a == "--dark-segments" ||
+               a == "--range-noise" || a == "--odometry-noise-scale") {
+      double x = 0;
+      const double hi = a == "--odometry-noise-scale" ? 100.0 : 1.0;
+      if (!ParseNumber(v, &x) || x < 0 || x > hi) {
+        std::fprintf(stderr, "roomcat dataset build: %s must be a number in [0, %g], got \"%s\"\n",
+                     a.c_str(), hi, v.c_str());
+        return 2;
+      }
+      if (a == "--dropout-rate") dropout_rate = x;
+      if (a == "--dark-segments") o.simulation.dark_segment_fraction = x;
+      if (a == "--range-noise") range_noise = x;
+      if (a == "--odometry-noise-scale") o.odometry_noise_scale = x;
     } else if (a == "--rooms-per-category" || a == "--scans-per-tour" ||
                a == "--threads") {
       if (!ParseNumber(v, &n) || n < 0 || n > 1000000) {
@@ -119,6 +141,17 @@ int Build(const std::vector<std::string>& args) {
     Usage();
     return 2;
   }
+  {
+    auto model = sim::NamedLaserModel(laser_model);
+    if (!model.ok()) {
+      std::fprintf(stderr, "roomcat dataset build: --laser-model: %s\n",
+                   std::string(model.status().message()).c_str());
+      return 2;
+    }
+    o.simulation.laser = *model;
+    if (dropout_rate >= 0) o.simulation.laser.dropout_probability = dropout_rate;
+    if (range_noise >= 0) o.simulation.laser.noise_sigma_far_fraction = range_noise;
+  }
   if (o.images == "auto" && !fs::is_directory(o.images_dir))
     o.images = "generated";
   const auto t0 = std::chrono::steady_clock::now();
@@ -139,10 +172,10 @@ int Build(const std::vector<std::string>& args) {
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
           .count();
-  std::printf("built %s: preset %s, seed %llu, %d rooms, images %s, %.1f s\n",
+  std::printf("built %s: preset %s, seed %llu, %d rooms, images %s, laser %s, %.1f s\n",
               o.out.c_str(), o.preset.c_str(),
               static_cast<unsigned long long>(o.seed), manifest->rooms_size(),
-              manifest->images_source().c_str(), secs);
+              manifest->images_source().c_str(), o.simulation.laser.model.c_str(), secs);
   for (const auto& c : manifest->category_counts()) {
     std::printf("  %-12s %d\n", c.category().c_str(), c.rooms());
   }

@@ -171,6 +171,15 @@ struct Job {
   int generated_images = 0;           // or this many generated pictures
 };
 
+// The simulation with the odometry drift at its level.
+RoomSimulationOptions ScaledSimulation(const DatasetBuildOptions& o) {
+  RoomSimulationOptions s = o.simulation;
+  s.odometry.translation_sigma_per_m *= o.odometry_noise_scale;
+  s.odometry.heading_sigma_rad_per_m *= o.odometry_noise_scale;
+  s.odometry.rotation_sigma_per_rad *= o.odometry_noise_scale;
+  return s;
+}
+
 Status BuildRoom(const DatasetBuildOptions& o, const Job& job) {
   RC_ASSIGN_OR_RETURN(FloorPlan plan, LoadPlan(o, job.candidate));
   RC_ASSIGN_OR_RETURN(PlanRooms rooms, ExtractRooms(plan, o.extraction));
@@ -182,7 +191,8 @@ Status BuildRoom(const DatasetBuildOptions& o, const Job& job) {
     return InternalError("room region vanished on re-extraction");
   const uint64_t seed = MixSeed(o.seed, HashString(job.room_id.c_str()));
   RC_ASSIGN_OR_RETURN(SimulatedRoom sim,
-                      SimulateRoom(plan, rooms, *room, o.simulation, seed));
+                      SimulateRoom(plan, rooms, *room, ScaledSimulation(o),
+                                   seed));
 
   v1::RoomMetadata m;
   m.set_room_id(job.room_id);
@@ -252,8 +262,27 @@ Status BuildRoom(const DatasetBuildOptions& o, const Job& job) {
 
 }  // namespace
 
+v1::DatasetSensor SensorOf(const DatasetBuildOptions& o) {
+  const LaserModelOptions& l = o.simulation.laser;
+  v1::DatasetSensor s;
+  s.set_laser_model(l.model);
+  s.set_beams(l.beams);
+  s.set_angle_increment_rad(l.angle_increment_rad);
+  s.set_range_min_m(l.range_min_m);
+  s.set_range_max_m(l.range_max_m);
+  s.set_noise_sigma_near_m(l.noise_sigma_near_m);
+  s.set_noise_sigma_far_fraction(l.noise_sigma_far_fraction);
+  s.set_dropout_rate(l.dropout_probability);
+  s.set_dark_segment_fraction(o.simulation.dark_segment_fraction);
+  s.set_dark_loss_probability(l.dark_loss_probability);
+  s.set_odometry_noise_scale(o.odometry_noise_scale);
+  return s;
+}
+
 Status DatasetBuildOptions::Validate() const {
   RC_RETURN_IF_ERROR(simulation.Validate());
+  RC_RETURN_IF_ERROR(
+      CheckRange("odometry_noise_scale", odometry_noise_scale, 0.0, 100.0));
   RC_RETURN_IF_ERROR(extraction.Validate());
   RC_RETURN_IF_ERROR(r2v.Validate());
   RC_RETURN_IF_ERROR(procedural.Validate());
@@ -495,6 +524,13 @@ Result<v1::DatasetManifest> BuildDataset(
                           : "r2v:" + o.plans_dir.filename().string());
   manifest.set_images_source(images);
   manifest.set_generator("roomcat 0.1.0");
+  {
+    const v1::DatasetSensor sensor = SensorOf(o);
+    DatasetBuildOptions defaults;
+    if (sensor.SerializeAsString() != SensorOf(defaults).SerializeAsString()) {
+      *manifest.mutable_sensor() = sensor;
+    }
+  }
   for (const auto& j : jobs) {
     auto* e = manifest.add_rooms();
     e->set_room_id(j.room_id);

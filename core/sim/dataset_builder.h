@@ -43,12 +43,18 @@ struct DatasetBuildOptions {
   int threads = 0;                   // 0 = hardware concurrency
   int max_procedural_flats = 10000;  // give up when quotas cannot be met
   RoomSimulationOptions simulation;
+  // × every σ of simulation.odometry (`--odometry-noise-scale`): drift as a
+  // level, recorded in the manifest's `sensor`.
+  double odometry_noise_scale = 1.0;
   RoomExtractionOptions extraction;
   R2vOptions r2v;
   ProceduralFlatOptions procedural;
 
   Status Validate() const;
 };
+
+// The manifest's `sensor` block for these options (DATASET.md "Sensors").
+v1::DatasetSensor SensorOf(const DatasetBuildOptions& options);
 
 // The preset's rooms per category (Default() order), before rooms_per_category.
 Result<std::vector<int>> PresetQuota(const DatasetBuildOptions& options);

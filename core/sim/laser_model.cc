@@ -19,16 +19,54 @@ Status LaserModelOptions::Validate() const {
        CheckRange("laser.noise_sigma_far_fraction", noise_sigma_far_fraction,
                   0.0, 1.0),
        CheckRange("laser.dropout_probability", dropout_probability, 0.0, 1.0),
+       CheckRange("laser.dark_loss_probability", dark_loss_probability, 0.0,
+                  1.0),
        beams * angle_increment_rad <= 2 * 3.14159265358979 + 1e-9
            ? Status::Ok()
            : InvalidArgumentError(
                  "laser.beams * angle_increment exceeds 360°")});
 }
 
+std::vector<std::string> LaserModelNames() {
+  return {"urg-04lx", "lidar-360", "scanner-270"};
+}
+
+Result<LaserModelOptions> NamedLaserModel(const std::string& name) {
+  LaserModelOptions o;  // urg-04lx
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  if (name == "urg-04lx") return o;
+  if (name == "lidar-360") {
+    o.model = name;
+    o.beams = 360;
+    o.angle_increment_rad = 1.0 * kDeg;
+    o.range_min_m = 0.15;
+    o.range_max_m = 12.0;
+    o.noise_sigma_near_m = 0.02;
+    o.noise_sigma_far_fraction = 0.02;
+    return o;
+  }
+  if (name == "scanner-270") {
+    o.model = name;
+    o.beams = 811;
+    o.angle_increment_rad = 270.0 / 810.0 * kDeg;
+    o.range_min_m = 0.05;
+    o.range_max_m = 25.0;
+    o.noise_sigma_near_m = 0.01;
+    o.noise_sigma_far_fraction = 0.005;
+    o.dropout_probability = 0.005;
+    return o;
+  }
+  std::string known;
+  for (const auto& n : LaserModelNames()) known += (known.empty() ? "" : ", ") + n;
+  return InvalidArgumentError("unknown laser model \"" + name + "\" (known: " +
+                              known + ")");
+}
+
 sensor::LaserScan SimulateScan(const RayCaster& caster,
                                const sensor::Pose2D& pose, double stamp,
                                const LaserModelOptions& o,
-                               std::mt19937_64* rng) {
+                               std::mt19937_64* rng,
+                               const std::vector<std::uint8_t>* dark) {
   sensor::LaserScan s;
   s.stamp = stamp;
   s.frame_id = "laser";
@@ -50,9 +88,16 @@ sensor::LaserScan SimulateScan(const RayCaster& caster,
     // not shift the random stream of the others.
     const double z = unit(*rng);
     const double drop = u01(*rng);
-    double r = caster.Cast(origin, a, o.range_max_m);
+    int hit = -1;
+    double r = caster.Cast(origin, a, o.range_max_m, &hit);
+    // A dark or glass surface loses most beams; the same draw as the random
+    // dropouts, so the stream does not depend on what the beam hit.
+    const bool dark_hit = dark != nullptr && hit >= 0 &&
+                          static_cast<size_t>(hit) < dark->size() &&
+                          (*dark)[static_cast<size_t>(hit)] != 0;
     float out;
-    if (drop < o.dropout_probability) {
+    if (drop < o.dropout_probability ||
+        (dark_hit && drop < o.dark_loss_probability)) {
       out = std::numeric_limits<float>::quiet_NaN();
     } else if (r < 0) {
       out = std::numeric_limits<float>::infinity();

@@ -93,18 +93,24 @@ double RayCaster::HitDistance(const Segment& s, const Vec2& o,
 }
 
 double RayCaster::CastBruteForce(const Vec2& origin, double angle,
-                                 double max_range) const {
+                                 double max_range, int* hit) const {
   const Vec2 d{std::cos(angle), std::sin(angle)};
   double best = -1.0;
-  for (const auto& s : segments_) {
-    const double t = HitDistance(s, origin, d);
-    if (t >= 0 && t <= max_range && (best < 0 || t < best)) best = t;
+  int best_k = -1;
+  for (size_t k = 0; k < segments_.size(); ++k) {
+    const double t = HitDistance(segments_[k], origin, d);
+    if (t >= 0 && t <= max_range && (best < 0 || t < best)) {
+      best = t;
+      best_k = static_cast<int>(k);
+    }
   }
+  if (hit != nullptr) *hit = best_k;
   return best;
 }
 
-double RayCaster::Cast(const Vec2& origin, double angle,
-                       double max_range) const {
+double RayCaster::Cast(const Vec2& origin, double angle, double max_range,
+                       int* hit) const {
+  if (hit != nullptr) *hit = -1;
   if (segments_.empty()) return -1.0;
   const Vec2 d{std::cos(angle), std::sin(angle)};
   // Clip the ray start into the grid (origins outside the grid see nothing
@@ -113,7 +119,7 @@ double RayCaster::Cast(const Vec2& origin, double angle,
   int cx = static_cast<int>(std::floor(fx)),
       cy = static_cast<int>(std::floor(fy));
   if (cx < 0 || cy < 0 || cx >= nx_ || cy >= ny_)
-    return CastBruteForce(origin, angle, max_range);
+    return CastBruteForce(origin, angle, max_range, hit);
   const int step_x = d.x > 0 ? 1 : -1, step_y = d.y > 0 ? 1 : -1;
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const double dt_x = d.x != 0 ? cell_ / std::abs(d.x) : kInf;
@@ -125,13 +131,17 @@ double RayCaster::Cast(const Vec2& origin, double angle,
       d.y != 0 ? ((d.y > 0 ? (cy + 1 - fy) : (fy - cy)) * cell_) / std::abs(d.y)
                : kInf;
   double best = kInf;
+  int best_k = -1;
   while (true) {
     const size_t c = static_cast<size_t>(cy) * nx_ + cx;
     for (int k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-      const double t = HitDistance(
-          segments_[static_cast<size_t>(cell_items_[static_cast<size_t>(k)])],
-          origin, d);
-      if (t >= 0 && t < best) best = t;
+      const int item = cell_items_[static_cast<size_t>(k)];
+      const double t =
+          HitDistance(segments_[static_cast<size_t>(item)], origin, d);
+      if (t >= 0 && t < best) {
+        best = t;
+        best_k = item;
+      }
     }
     const double t_exit = std::min(t_x, t_y);
     if (best <= t_exit || t_exit > max_range) break;
@@ -144,7 +154,9 @@ double RayCaster::Cast(const Vec2& origin, double angle,
     }
     if (cx < 0 || cy < 0 || cx >= nx_ || cy >= ny_) break;
   }
-  return best <= max_range ? best : -1.0;
+  if (best > max_range) return -1.0;
+  if (hit != nullptr) *hit = best_k;
+  return best;
 }
 
 }  // namespace roomcat::sim

@@ -28,11 +28,14 @@ class RayCaster {
 
   // Distance from `origin` along unit direction (cos a, sin a) to the nearest
   // segment, or a negative value when nothing is hit within max_range.
-  double Cast(const Vec2& origin, double angle, double max_range) const;
+  // `hit`, when given, gets the index into segments() of the segment hit
+  // (-1 when none).
+  double Cast(const Vec2& origin, double angle, double max_range,
+              int* hit = nullptr) const;
 
   // The same by testing every segment (the reference for tests).
-  double CastBruteForce(const Vec2& origin, double angle,
-                        double max_range) const;
+  double CastBruteForce(const Vec2& origin, double angle, double max_range,
+                        int* hit = nullptr) const;
 
   const std::vector<Segment>& segments() const { return segments_; }
 

@@ -77,11 +77,13 @@ Result<RoomScene> BuildRoomScene(const FloorPlan& plan, const PlanRooms& rooms,
   RoomScene scene;
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   std::vector<Segment> open_doors, closed_doors;
+  std::vector<std::uint8_t> closed_exterior;
   for (size_t i = 0; i < plan.doors.size(); ++i) {
     // Draw for every door so the stream does not depend on the classification.
     const bool open_draw = u01(*rng) < so.interior_door_open_probability;
     const bool open = open_draw && !rooms.doors[i].exterior;
     (open ? open_doors : closed_doors).push_back(plan.doors[i]);
+    if (!open) closed_exterior.push_back(rooms.doors[i].exterior ? 1 : 0);
   }
   scene.doors_open = static_cast<int>(open_doors.size());
   scene.doors_closed = static_cast<int>(closed_doors.size());
@@ -89,9 +91,11 @@ Result<RoomScene> BuildRoomScene(const FloorPlan& plan, const PlanRooms& rooms,
       CutDoorsFromWalls(plan.walls, open_doors, so.door_wall_tolerance_m);
   for (const auto& s : obstacles)
     scene.segments.push_back({s, SceneSegmentKind::kWall});
-  for (const auto& s : closed_doors) {
-    scene.segments.push_back({s, SceneSegmentKind::kClosedDoor});
-    obstacles.push_back(s);
+  scene.caster_windows.assign(obstacles.size(), 0);
+  for (size_t i = 0; i < closed_doors.size(); ++i) {
+    scene.segments.push_back({closed_doors[i], SceneSegmentKind::kClosedDoor});
+    obstacles.push_back(closed_doors[i]);
+    scene.caster_windows.push_back(closed_exterior[i]);
   }
   for (const auto& s : open_doors)
     scene.segments.push_back({s, SceneSegmentKind::kOpenDoor});
@@ -105,6 +109,7 @@ Result<RoomScene> BuildRoomScene(const FloorPlan& plan, const PlanRooms& rooms,
       const Segment s{c[k], c[(k + 1) % 4]};
       scene.segments.push_back({s, SceneSegmentKind::kFixture});
       obstacles.push_back(s);
+      scene.caster_windows.push_back(0);
     }
   }
   const cv::Mat1b room_free = RoomFreeMask(plan, rooms, room, so);

@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <random>
 #include <string>
+#include <cstdint>
 #include <vector>
 
 #include "core/common/status.h"
@@ -51,6 +52,9 @@ struct RoomScene {
   std::vector<SceneSegment>
       segments;      // everything, incl. open doors (not obstacles)
   RayCaster caster;  // the obstacles only
+  // Per caster segment: 1 for a window (a closed door to the outside of the
+  // flat, SPEC §3), glass for the clustered dropouts of the laser.
+  std::vector<std::uint8_t> caster_windows;
   FreeSpace free_space;
   int doors_open = 0;
   int doors_closed = 0;

@@ -21,6 +21,8 @@ Status RoomSimulationOptions::Validate() const {
     return InvalidArgumentError(
         "simulation: laser.rate_hz and tour.rate_hz must agree");
   }
+  RC_RETURN_IF_ERROR(CheckRange("simulation.dark_segment_fraction",
+                                dark_segment_fraction, 0.0, 1.0));
   return CheckRange("simulation.tour_gap_s", tour_gap_s, 0.0, 1e6);
 }
 
@@ -39,6 +41,18 @@ Result<SimulatedRoom> SimulateRoom(const FloorPlan& plan,
   SimulatedRoom out;
   RC_ASSIGN_OR_RETURN(out.scene, BuildRoomScene(plan, rooms, room, o.scene,
                                                 o.tour, &scene_rng));
+  // Dark and glass segments, from a stream of their own.
+  std::vector<std::uint8_t> dark;
+  if (o.dark_segment_fraction > 0) {
+    std::mt19937_64 dark_rng(MixSeed(seed, 5));
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    dark = out.scene.caster_windows;
+    dark.resize(out.scene.caster.segments().size(), 0);
+    for (auto& d : dark) {
+      const bool draw = u01(dark_rng) < o.dark_segment_fraction;
+      d = (d != 0 || draw) ? 1 : 0;
+    }
+  }
   const int tours =
       std::uniform_int_distribution<int>(o.min_tours, o.max_tours)(tour_rng);
   const double dt = 1.0 / o.tour.rate_hz;
@@ -56,7 +70,8 @@ Result<SimulatedRoom> SimulateRoom(const FloorPlan& plan,
       }
       tour.scans.push_back(SimulateScan(out.scene.caster, tour.truth[i],
                                         t0 + static_cast<double>(i) * dt,
-                                        o.laser, &laser_rng));
+                                        o.laser, &laser_rng,
+                                        dark.empty() ? nullptr : &dark));
     }
     t0 += static_cast<double>(tour.truth.size()) * dt + o.tour_gap_s;
     out.tours.push_back(std::move(tour));

@@ -25,6 +25,12 @@ struct RoomSimulationOptions {
       1;  // tours per room drawn uniformly in [min_tours, max_tours]
   int max_tours = 3;
   double tour_gap_s = 10.0;  // time between the end of a tour and the next one
+  // Clustered dropouts (core/sim/DATASET.md "Sensors"): this share of the
+  // wall and furniture segments, drawn per room visit, is dark or glass, and
+  // so are the windows (closed doors to the outside) whenever it is > 0; the
+  // laser loses laser.dark_loss_probability of the beams that hit them.
+  // 0: none (and no random draws: the data of the default is unchanged).
+  double dark_segment_fraction = 0.0;
 
   Status Validate() const;
 };

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <map>
 
@@ -97,6 +98,42 @@ TEST(DatasetTest, BuiltDatasetLoadsBackAsRoomSessions) {
   }
   for (const auto& c : CategorySet::Default().categories())
     EXPECT_EQ(per_category[c.name], 1);
+}
+
+// DATASET.md "Sensors": another laser, clustered dropouts and drift levels
+// are in the data and in the manifest; the default writes no `sensor`.
+TEST(DatasetTest, SensorOptionsShapeTheScansAndAreRecorded) {
+  testing::TempDir dir;
+  auto plain = BuildDataset(Small(dir / "plain", 9));
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  EXPECT_FALSE(plain->has_sensor());
+  DatasetBuildOptions o = Small(dir / "lidar", 9);
+  o.simulation.laser = *NamedLaserModel("lidar-360");
+  o.simulation.laser.dropout_probability = 0.05;
+  o.simulation.dark_segment_fraction = 0.3;
+  o.odometry_noise_scale = 2.0;
+  auto lidar = BuildDataset(o);
+  ASSERT_TRUE(lidar.ok()) << lidar.status().ToString();
+  ASSERT_TRUE(lidar->has_sensor());
+  EXPECT_EQ(lidar->sensor().laser_model(), "lidar-360");
+  EXPECT_EQ(lidar->sensor().beams(), 360);
+  EXPECT_DOUBLE_EQ(lidar->sensor().dropout_rate(), 0.05);
+  EXPECT_DOUBLE_EQ(lidar->sensor().dark_segment_fraction(), 0.3);
+  EXPECT_DOUBLE_EQ(lidar->sensor().odometry_noise_scale(), 2.0);
+  auto ds = LoadDataset(dir / "lidar");
+  ASSERT_TRUE(ds.ok()) << ds.status().ToString();
+  EXPECT_TRUE(ds->manifest.has_sensor());
+  auto room = LoadRoom(ds->room_dirs[0]);
+  ASSERT_TRUE(room.ok()) << room.status().ToString();
+  const auto& scan = room->session.scans[0];
+  EXPECT_EQ(scan.size(), 360);
+  EXPECT_NEAR(scan.range_max, 12.0, 1e-3);
+  long lost = 0, beams = 0;
+  for (const auto& s : room->session.scans) {
+    for (int i = 0; i < s.size(); ++i) lost += std::isfinite(s.ranges[static_cast<size_t>(i)]) ? 0 : 1;
+    beams += s.size();
+  }
+  EXPECT_GT(static_cast<double>(lost) / beams, 0.05);  // random and clustered
 }
 
 TEST(DatasetTest, RefusesANonEmptyOutputFolderAndBadOptions) {
