@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "core/common/options.h"
@@ -49,6 +50,19 @@ Status Layer1Options::Validate() const {
   RC_RETURN_IF_ERROR(CheckRange("layer1.fit_support", fit_support, 0.0, 10.0));
   RC_RETURN_IF_ERROR(CheckRange("layer1.min_points_per_fragment",
                                 min_points_per_fragment, 2, 1000));
+  RC_RETURN_IF_ERROR(
+      CheckRange("layer1.max_gap_beams", max_gap_beams, 0, 1000));
+  RC_RETURN_IF_ERROR(
+      CheckRange("layer1.canonical_beams", canonical_beams, 2, 100000));
+  RC_RETURN_IF_ERROR(CheckRange("layer1.canonical_angle_increment",
+                                canonical_angle_increment, 1e-5, 1.0));
+  RC_RETURN_IF_ERROR(
+      CheckPositive("layer1.canonical_range_max", canonical_range_max));
+  if (canonical_beams * canonical_angle_increment >
+      2.0 * std::numbers::pi + 1e-9) {
+    return InvalidArgumentError(
+        "layer1.canonical_beams * canonical_angle_increment exceeds 2*pi");
+  }
   return CheckRange("layer1.orientation_bins", orientation_bins, 1, 360);
 }
 
@@ -78,10 +92,66 @@ double Curvature(const std::vector<const Fragment*>& fragments) {
   return std::clamp(sum / std::numbers::pi, -1.0, 1.0);
 }
 
-Result<std::vector<Fragment>> ExtractLayer1(const ScanView& scan,
+bool NeedsResampling(const ScanView& scan, const Layer1Options& o) {
+  if (!o.resample) return false;
+  const double inc = o.canonical_angle_increment;
+  const double half = 0.5 * (o.canonical_beams - 1) * inc;
+  const double step = std::abs(scan.angle_increment);
+  const double lo = std::min(scan.Angle(0), scan.Angle(scan.size() - 1));
+  const double hi = std::max(scan.Angle(0), scan.Angle(scan.size() - 1));
+  // A field of view up to 1° wider on a side is the same laser mounted or
+  // rounded a little differently (the test fixtures start at −120°).
+  const double slack = std::max(0.5 * inc, std::numbers::pi / 180.0);
+  return std::abs(step - inc) > 0.02 * inc || lo < -half - slack ||
+         hi > half + slack || scan.range_max > o.canonical_range_max * 1.001;
+}
+
+void ResampleToCanonical(const ScanView& scan, const Layer1Options& o,
+                         CanonicalScan* out) {
+  const double inc = o.canonical_angle_increment;
+  const double half = 0.5 * (o.canonical_beams - 1) * inc;
+  const float none = std::numeric_limits<float>::quiet_NaN();
+  out->ranges.assign(static_cast<std::size_t>(o.canonical_beams), none);
+  const int n = scan.size();
+  auto range_of = [&](int i) -> double {
+    return scan.IsReturn(i) ? scan.ranges[static_cast<std::size_t>(i)] : -1.0;
+  };
+  for (int k = 0; k < o.canonical_beams; ++k) {
+    const double theta = -half + k * inc;
+    // Position of θ among the source beams (the step may be negative).
+    const double u = (theta - scan.angle_min) / scan.angle_increment;
+    if (u < -0.5 || u > n - 0.5) continue;  // outside the field of view
+    const int i0 = std::clamp(static_cast<int>(std::floor(u)), 0, n - 1);
+    const int i1 = std::min(i0 + 1, n - 1);
+    const double f = std::clamp(u - i0, 0.0, 1.0);
+    const double r0 = range_of(i0), r1 = range_of(i1);
+    double r = -1.0;
+    if (r0 > 0 && r1 > 0 && std::abs(r1 - r0) <= o.chain_break_jump) {
+      r = r0 + f * (r1 - r0);
+    } else {
+      r = f < 0.5 ? r0 : r1;
+    }
+    if (r > 0 && r <= o.canonical_range_max) {
+      out->ranges[static_cast<std::size_t>(k)] = static_cast<float>(r);
+    }
+  }
+  out->view.angle_min = -half;
+  out->view.angle_increment = inc;
+  out->view.range_min = scan.range_min;
+  out->view.range_max = std::max(
+      std::min(scan.range_max, o.canonical_range_max), scan.range_min + 1e-6);
+  out->view.ranges = out->ranges;
+}
+
+Result<std::vector<Fragment>> ExtractLayer1(const ScanView& input,
                                             const Layer1Options& options) {
   RC_RETURN_IF_ERROR(options.Validate());
-  RC_RETURN_IF_ERROR(scan.Validate());
+  RC_RETURN_IF_ERROR(input.Validate());
+  // docs/spec.md §4.2: one beam pattern in, whatever the laser.
+  CanonicalScan canonical;
+  const bool resampled = input.size() > 0 && NeedsResampling(input, options);
+  if (resampled) ResampleToCanonical(input, options, &canonical);
+  const ScanView& scan = resampled ? canonical.view : input;
   std::vector<Fragment> out;
   std::vector<Eigen::Vector2d> chain;
   chain.reserve(scan.ranges.size());
@@ -128,14 +198,26 @@ Result<std::vector<Fragment>> ExtractLayer1(const ScanView& scan,
     chain.clear();
   };
 
+  // docs/spec.md §4.1: a short run of no-returns (a lost beam, a dark or
+  // glossy patch) is bridged; a longer one, or a jump between the returns
+  // either side beyond what the missing beams explain, ends the chain.
+  const double step = std::abs(scan.angle_increment);
+  int gap = 0;  // no-return beams since the chain's last point
   for (int i = 0; i < scan.size(); ++i) {
     if (!scan.IsReturn(i)) {
-      cut_chain();
+      if (++gap > options.max_gap_beams) cut_chain();
       continue;
     }
     const Eigen::Vector2d p = scan.Point(i);
-    if (!chain.empty() && (p - chain.back()).norm() > options.chain_break_jump)
-      cut_chain();
+    if (!chain.empty()) {
+      double allowed = options.chain_break_jump;
+      if (gap > 0) {
+        const double r = 0.5 * (p.norm() + chain.back().norm());
+        allowed += gap * r * step;
+      }
+      if ((p - chain.back()).norm() > allowed) cut_chain();
+    }
+    gap = 0;
     chain.push_back(p);
   }
   cut_chain();

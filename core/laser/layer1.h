@@ -22,8 +22,41 @@ struct Layer1Options {
   int min_points_per_fragment =
       3;                      // fewer points in a fragment's span: skipped
   int orientation_bins = 18;  // bins over 360° of the normal (20° each)
+  // docs/spec.md §4.1: a run of at most this many no-return beams inside a
+  // contour does not end its chain (0: every no-return ends the chain, the
+  // rule before issue 25). The returns either side must still be within
+  // chain_break_jump plus the spacing the missing beams would have covered.
+  int max_gap_beams = 3;
+  // docs/spec.md §4.2: the canonical beam pattern, what the vocabulary is
+  // learned and parsed on (SPEC §3's URG-04LX: 682 beams 0.3516° apart,
+  // centred on the heading, 5.6 m). A scan of another geometry (step more
+  // than 2 % off, a field of view more than 1° wider on a side, or a longer
+  // range_max) is resampled to it before layer 1; any other scan is used as
+  // it is.
+  bool resample = true;
+  int canonical_beams = 682;
+  double canonical_angle_increment = 0.0061359231515425;  // rad
+  double canonical_range_max = 5.6;                         // m
   Status Validate() const;
 };
+
+// A scan resampled to the canonical beam pattern (ResampleToCanonical).
+struct CanonicalScan {
+  std::vector<float> ranges;
+  ScanView view;  // over `ranges`; rebuilt by ResampleToCanonical
+};
+
+// Whether `scan` differs from the canonical pattern of `options`.
+bool NeedsResampling(const ScanView& scan, const Layer1Options& options);
+
+// docs/spec.md §4.2: beam k of the canonical pattern at angle θ_k gets the
+// range interpolated linearly between the two source beams around θ_k when
+// both return and differ by at most chain_break_jump; otherwise the nearer
+// source beam's range when it returns; otherwise no return. Angles outside
+// the source's field of view, and ranges beyond canonical_range_max, are no
+// returns. `out` is reused between calls.
+void ResampleToCanonical(const ScanView& scan, const Layer1Options& options,
+                         CanonicalScan* out);
 
 struct Fragment {
   Eigen::Vector2d midpoint = Eigen::Vector2d::Zero();  // metres, scan frame

@@ -52,6 +52,7 @@ Status LocalMapBuilder::AddParsedScan(const ScanView& scan,
           scan, seed,
           map_.poses.empty() ? std::nullopt : std::optional<Pose2>(step)));
   last_odometry_ = odometry;
+  if (reg.used_seed && !map_.poses.empty()) ++map_.seed_fallbacks;
   map_.poses.push_back(reg.pose);
   for (const Layer3Part& p : parsed.layer3) {
     lmvg::Node node;

@@ -35,6 +35,9 @@ struct LocalMap {
   std::vector<int> observations;  // per part: scans that saw it
   std::vector<Pose2> poses;       // per scan: registered pose in the map frame
   std::vector<Eigen::Vector2d> points;  // registration map (for drawing)
+  // Scans after the first whose registration fell back to the odometry seed
+  // (too few matches, or a correction beyond the limits).
+  int seed_fallbacks = 0;
 };
 
 class LocalMapBuilder {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "core/common/logging.h"
@@ -108,8 +109,11 @@ Result<TourLmvg> BuildTourLmvg(const sensor::RoomSession& session,
   auto log = Logger("core");
   LocalMapBuilder builder(&vocabulary, options.local_map);
   Clock::duration parse_time{}, register_time{};
+  long long beams = 0, returns = 0;
   for (int i = first; i < first + count; ++i) {
     const ScanView view = ViewOf(session.scans[i]);
+    beams += view.size();
+    for (int b = 0; b < view.size(); ++b) returns += view.IsReturn(b) ? 1 : 0;
     const auto t0 = Clock::now();
     auto parsed = vocabulary.Parse(view);
     if (!parsed.ok()) {
@@ -128,6 +132,8 @@ Result<TourLmvg> BuildTourLmvg(const sensor::RoomSession& session,
   TourLmvg tour;
   tour.first_scan = first;
   tour.scans = count;
+  tour.beams = beams;
+  tour.returns = returns;
   tour.map = builder.Finish();
   const auto t3 = Clock::now();
   RC_ASSIGN_OR_RETURN(tour.graph,
@@ -144,7 +150,7 @@ Result<TourLmvg> BuildTourLmvg(const sensor::RoomSession& session,
 
 Result<std::vector<TourLmvg>> BuildSessionLmvgs(
     const sensor::RoomSession& session, const Vocabulary& vocabulary,
-    const PipelineOptions& options) {
+    const PipelineOptions& options, std::vector<std::string>* misses) {
   RC_RETURN_IF_ERROR(options.Validate());
   if (vocabulary.empty())
     return FailedPreconditionError("pipeline: empty part vocabulary");
@@ -156,13 +162,49 @@ Result<std::vector<TourLmvg>> BuildSessionLmvgs(
   }
   const std::vector<Pose2> odometry = OdometryAtScans(session);
   std::vector<TourLmvg> out;
+  if (session.scans.empty() && misses != nullptr) misses->push_back("no scans");
   for (const TourRange& r : CutTours(session, options)) {
     RC_ASSIGN_OR_RETURN(TourLmvg t, BuildTourLmvg(session, odometry, r.first,
                                                   r.count, vocabulary, options));
-    if (static_cast<int>(t.map.parts.size()) < options.min_parts) continue;
+    const std::string reason = NoLmvgReason(t, options);
+    if (!reason.empty()) {
+      if (misses != nullptr) misses->push_back(DescribeMiss(t, reason));
+      continue;
+    }
     out.push_back(std::move(t));
   }
   return out;
+}
+
+std::string NoLmvgReason(const TourLmvg& tour, const PipelineOptions& options) {
+  const int parts = static_cast<int>(tour.map.parts.size());
+  if (parts >= options.min_parts) return "";
+  if (tour.scans < options.min_tour_scans) {
+    return "too few scans (" + std::to_string(tour.scans) + " < " +
+           std::to_string(options.min_tour_scans) + ")";
+  }
+  if (tour.beams == 0 ||
+      static_cast<double>(tour.returns) <
+          kMinReturnFraction * static_cast<double>(tour.beams)) {
+    const double pct =
+        tour.beams == 0 ? 0.0 : 100.0 * tour.returns / tour.beams;
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.1f", pct);
+    return std::string("too few valid ranges (") + buf + " % of " +
+           std::to_string(tour.beams) + " beams returned)";
+  }
+  if (tour.scans > 1 && 2 * tour.map.seed_fallbacks > tour.scans - 1) {
+    return "registration failed (" + std::to_string(tour.map.seed_fallbacks) +
+           " of " + std::to_string(tour.scans - 1) +
+           " scans fell back to odometry)";
+  }
+  return "too few parts (" + std::to_string(parts) + " < " +
+         std::to_string(options.min_parts) + ")";
+}
+
+std::string DescribeMiss(const TourLmvg& tour, const std::string& reason) {
+  return "tour @" + std::to_string(tour.first_scan) + " (" +
+         std::to_string(tour.scans) + " scans): " + reason;
 }
 
 }  // namespace roomcat::laser

@@ -6,6 +6,7 @@
 // map (sHoP parsing + scan-to-map registration, SPEC §4–5) and then an LMVG
 // (SPEC §6). Per-stage timings go to the "core" logger at debug level.
 
+#include <string>
 #include <vector>
 
 #include "core/common/status.h"
@@ -68,17 +69,34 @@ struct TourLmvg {
   int scans = 0;
   lmvg::Graph graph;
   LocalMap map;  // the local map the graph was built from
+  long long beams = 0;    // beams of the tour's scans
+  long long returns = 0;  // of them, returns (ScanView::IsReturn)
 };
+
+// docs/spec.md §5.2: why a tour gives no LMVG, or "" when it gives one (at
+// least options.min_parts parts). The first that applies of: too few scans
+// (fewer than min_tour_scans), too few valid ranges (under
+// kMinReturnFraction of the beams returned), registration failed (more than
+// half of the scans after the first fell back to odometry), too few parts.
+inline constexpr double kMinReturnFraction = 0.2;
+std::string NoLmvgReason(const TourLmvg& tour, const PipelineOptions& options);
 
 // Odometry pose at each scan's stamp, linearly interpolated (yaw on the
 // circle) and clamped at the ends. With no odometry every pose is the origin
 // (registration then runs unseeded, from the previous scan's pose).
 std::vector<Pose2> OdometryAtScans(const sensor::RoomSession& session);
 
-// The LMVGs of a session, one per short tour, in tour order.
+// The LMVGs of a session, one per short tour, in tour order. Tours that give
+// none are skipped; when `misses` is given, each adds "tour @FIRST (N
+// scans): REASON" to it (NoLmvgReason), and a session with no scan adds
+// "no scans".
 Result<std::vector<TourLmvg>> BuildSessionLmvgs(
     const sensor::RoomSession& session, const Vocabulary& vocabulary,
-    const PipelineOptions& options = {});
+    const PipelineOptions& options = {},
+    std::vector<std::string>* misses = nullptr);
+
+// "tour @FIRST (N scans): REASON", the form of `misses` above.
+std::string DescribeMiss(const TourLmvg& tour, const std::string& reason);
 
 // One tour: scans[first, first + count) with their odometry poses.
 Result<TourLmvg> BuildTourLmvg(const sensor::RoomSession& session,

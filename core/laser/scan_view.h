@@ -25,10 +25,12 @@ struct ScanView {
 
   int size() const { return static_cast<int>(ranges.size()); }
 
-  // SPEC §2: outside [range_min, range_max], NaN or inf is "no return".
+  // SPEC §2: outside [range_min, range_max], NaN or inf is "no return";
+  // so are 0 and negative ranges (drivers write 0 or -1 for a lost beam),
+  // even when range_min is 0 (docs/spec.md §4.1).
   bool IsReturn(int i) const {
     const float r = ranges[static_cast<std::size_t>(i)];
-    return std::isfinite(r) && r >= range_min && r <= range_max;
+    return std::isfinite(r) && r > 0.0f && r >= range_min && r <= range_max;
   }
   double Angle(int i) const { return angle_min + angle_increment * i; }
   // Beam i's end point in the sensor frame (only meaningful for a return).

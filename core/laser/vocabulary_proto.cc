@@ -73,6 +73,12 @@ v1::PartVocabulary ToProto(const Vocabulary& v) {
       o.layer1.min_points_per_fragment);
   q->mutable_layer1()->set_orientation_bins(o.layer1.orientation_bins);
   q->mutable_layer1()->set_fit_support(o.layer1.fit_support);
+  q->mutable_layer1()->set_max_gap_beams(o.layer1.max_gap_beams);
+  q->mutable_layer1()->set_resample(o.layer1.resample);
+  q->mutable_layer1()->set_canonical_beams(o.layer1.canonical_beams);
+  q->mutable_layer1()->set_canonical_angle_increment(
+      o.layer1.canonical_angle_increment);
+  q->mutable_layer1()->set_canonical_range_max(o.layer1.canonical_range_max);
   q->set_layer2_types(o.layer2_types);
   q->set_layer3_types(o.layer3_types);
   q->set_layer2_radius(o.layer2_radius);
@@ -101,6 +107,15 @@ Result<Vocabulary> FromProto(const v1::PartVocabulary& p) {
   o.layer1.min_points_per_fragment = q.layer1().min_points_per_fragment();
   o.layer1.orientation_bins = q.layer1().orientation_bins();
   o.layer1.fit_support = q.layer1().fit_support();
+  if (q.layer1().has_max_gap_beams())
+    o.layer1.max_gap_beams = q.layer1().max_gap_beams();
+  if (q.layer1().has_resample()) o.layer1.resample = q.layer1().resample();
+  if (q.layer1().has_canonical_beams())
+    o.layer1.canonical_beams = q.layer1().canonical_beams();
+  if (q.layer1().has_canonical_angle_increment())
+    o.layer1.canonical_angle_increment = q.layer1().canonical_angle_increment();
+  if (q.layer1().has_canonical_range_max())
+    o.layer1.canonical_range_max = q.layer1().canonical_range_max();
   o.layer2_types = q.layer2_types();
   o.layer3_types = q.layer3_types();
   o.layer2_radius = q.layer2_radius();

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -115,6 +116,74 @@ TEST(Layer1Test, NoisyAndDropoutScansGiveFiniteFragments) {
       EXPECT_GT(g.normal.dot(-g.midpoint), 0.0);
     }
   }
+}
+
+// docs/spec.md §4.1: a short run of lost beams inside a wall is bridged.
+TEST(Layer1Test, ShortRunsOfLostBeamsDoNotCutAWall) {
+  const std::vector<Wall> wall = {{{-3.0, 1.5}, {3.0, 1.5}}};
+  const auto clean = RayCast(wall, {});
+  auto whole = ExtractLayer1(clean.view());
+  ASSERT_TRUE(whole.ok());
+  // Fragments of the chain that holds most of them: where sampling is dense
+  // enough (away from grazing incidence), the whole wall.
+  auto longest = [](const std::vector<Fragment>& f) {
+    std::vector<int> per_chain(f.empty() ? 0 : f.back().chain + 1, 0);
+    for (const Fragment& g : f) ++per_chain[static_cast<std::size_t>(g.chain)];
+    return per_chain.empty() ? 0 : *std::max_element(per_chain.begin(), per_chain.end());
+  };
+  const int clean_chains = whole->back().chain + 1;
+  ASSERT_EQ(clean_chains, 1);
+  // Every 7th beam lost, written as each value a driver may send.
+  const float bad[] = {std::numeric_limits<float>::infinity(),
+                       std::numeric_limits<float>::quiet_NaN(),
+                       -std::numeric_limits<float>::infinity(), -1.0f, 0.0f,
+                       1e6f};
+  for (float v : bad) {
+    SCOPED_TRACE(::testing::Message() << "lost beams = " << v);
+    auto holed = clean;
+    holed.spec.range_min = 0.0;  // a 0 is no return even then
+    for (std::size_t i = 3; i < holed.ranges.size(); i += 7) holed.ranges[i] = v;
+    auto f = ExtractLayer1(holed.view());
+    ASSERT_TRUE(f.ok());
+    for (const Fragment& g : *f) EXPECT_NEAR(g.midpoint.y(), 1.5, 0.01);
+    // The wall stays one chain but where grazing incidence leaves too few
+    // points per fragment (its far end).
+    EXPECT_LE(f->back().chain + 1, 4);
+    EXPECT_GE(longest(*f), 0.85 * longest(*whole));
+    EXPECT_NEAR(static_cast<double>(f->size()), static_cast<double>(whole->size()),
+                0.05 * whole->size());
+    // The rule before issue 25 (max_gap_beams 0) cut the wall at every hole.
+    Layer1Options old;
+    old.max_gap_beams = 0;
+    auto cut = ExtractLayer1(holed.view(), old);
+    ASSERT_TRUE(cut.ok());
+    EXPECT_LT(longest(*cut), 0.1 * longest(*whole));
+  }
+  // A run longer than max_gap_beams still ends the chain.
+  auto long_gap = clean;
+  // (beams 417-681 see the wall; 550 is at 73°)
+  for (std::size_t i = 550; i < 555; ++i) long_gap.ranges[i] = std::nanf("");
+  auto f = ExtractLayer1(long_gap.view());
+  ASSERT_TRUE(f.ok());
+  EXPECT_EQ(f->back().chain + 1, clean_chains + 1);
+}
+
+TEST(Layer1Test, ABridgedGapStillEndsAtADepthJump) {
+  // Two walls at different depths with two lost beams at the step.
+  const std::vector<Wall> walls = {{{-3.0, 1.0}, {0.0, 1.0}},
+                                   {{0.0, 2.0}, {3.0, 2.0}}};
+  auto scan = RayCast(walls, {});
+  int step = -1;
+  for (int i = 1; i < scan.view().size(); ++i) {
+    if (std::abs(scan.ranges[i] - scan.ranges[i - 1]) > 0.3) step = i;
+  }
+  ASSERT_GT(step, 0);
+  scan.ranges[step] = scan.ranges[step - 1] = std::nanf("");
+  auto f = ExtractLayer1(scan.view());
+  ASSERT_TRUE(f.ok());
+  int near = -1, far = -1;
+  for (const Fragment& g : *f) (g.midpoint.y() < 1.5 ? near : far) = g.chain;
+  EXPECT_NE(near, far);
 }
 
 TEST(Layer1Test, AllNoReturnScanGivesNoFragments) {

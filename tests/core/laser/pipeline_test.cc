@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <random>
+#include <string>
 #include <vector>
 
 #include "core/lmvg/builder.h"
@@ -82,6 +85,83 @@ TEST(PipelineTest, MalformedScanIsRejectedWithItsIndex) {
       << tours.status().ToString();
   EXPECT_EQ(BuildSessionLmvgs(session, Vocabulary()).status().code(),
             StatusCode::kFailedPrecondition);
+}
+
+// Seeded random lost beams (NaN) at `rate`.
+sensor::RoomSession WithDropouts(sensor::RoomSession s, double rate,
+                                 std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (auto& scan : s.scans) {
+    for (float& r : scan.ranges) {
+      if (u(rng) < rate) r = std::nanf("");
+    }
+  }
+  return s;
+}
+
+// Issue 25 / docs/spec.md §4.1: 20 % random dropouts leave the LMVGs within
+// 15 % of the clean ones in node count.
+TEST(PipelineTest, TwentyPercentDropoutsKeepLmvgSizeWithinFifteenPercent) {
+  for (std::uint32_t seed : {5u, 6u}) {
+    SCOPED_TRACE(::testing::Message() << "seed " << seed);
+    const auto clean = Session(120, seed);
+    PipelineOptions o;
+    o.local_map.scans_per_map = 60;
+    auto a = BuildSessionLmvgs(clean, Vocab(), o);
+    auto b = BuildSessionLmvgs(WithDropouts(clean, 0.2, seed), Vocab(), o);
+    ASSERT_TRUE(a.ok() && b.ok());
+    ASSERT_EQ(a->size(), 2u);
+    ASSERT_EQ(b->size(), a->size());
+    for (std::size_t t = 0; t < a->size(); ++t) {
+      const double na = (*a)[t].graph.size(), nb = (*b)[t].graph.size();
+      EXPECT_GT(na, 10);
+      EXPECT_NEAR(nb, na, 0.15 * na) << "tour " << t;
+    }
+  }
+}
+
+TEST(PipelineTest, EveryInvalidValueIsANoReturnAndATourOfThemSaysWhy) {
+  const auto clean = Session(60, 7);
+  PipelineOptions o;
+  o.local_map.scans_per_map = 60;
+  auto a = BuildSessionLmvgs(clean, Vocab(), o);
+  ASSERT_TRUE(a.ok());
+  ASSERT_EQ(a->size(), 1u);
+  for (float v : {std::numeric_limits<float>::infinity(), std::nanf(""), -1.0f, 1e6f}) {
+    SCOPED_TRACE(::testing::Message() << "every 7th range " << v);
+    auto holed = clean;
+    for (auto& scan : holed.scans) {
+      for (std::size_t i = 0; i < scan.ranges.size(); i += 7) scan.ranges[i] = v;
+    }
+    auto b = BuildSessionLmvgs(holed, Vocab(), o);
+    ASSERT_TRUE(b.ok()) << b.status().ToString();
+    ASSERT_EQ(b->size(), 1u);
+    EXPECT_NEAR((*b)[0].graph.size(), (*a)[0].graph.size(), 0.15 * (*a)[0].graph.size());
+  }
+  // A blinded laser: accepted, no LMVG, and the reason.
+  auto blind = clean;
+  for (auto& scan : blind.scans) {
+    for (float& r : scan.ranges) r = std::numeric_limits<float>::infinity();
+  }
+  std::vector<std::string> misses;
+  auto c = BuildSessionLmvgs(blind, Vocab(), o, &misses);
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_TRUE(c->empty());
+  ASSERT_EQ(misses.size(), 1u);
+  EXPECT_EQ(misses[0].rfind("tour @0 (60 scans): too few valid ranges (0.0 %", 0), 0u)
+      << misses[0];
+  // Too short a session, and none at all.
+  misses.clear();
+  sensor::RoomSession few = blind;  // three scans of nothing
+  few.scans.resize(3);
+  ASSERT_TRUE(BuildSessionLmvgs(few, Vocab(), o, &misses).ok());
+  ASSERT_EQ(misses.size(), 1u);
+  EXPECT_NE(misses[0].find("too few scans (3 < 20)"), std::string::npos) << misses[0];
+  misses.clear();
+  few.scans.clear();
+  ASSERT_TRUE(BuildSessionLmvgs(few, Vocab(), o, &misses).ok());
+  EXPECT_EQ(misses, std::vector<std::string>{"no scans"});
 }
 
 }  // namespace
