@@ -314,6 +314,10 @@ int RunCategorize(const ClientOptions& options, const std::vector<std::string>& 
                       recorded,
                       [&](const v1::SessionUpdate& u) {
                         if (u.has_progress()) {
+                          for (const std::string& w : u.progress().warnings()) {
+                            std::cerr << "roomcat: warning: room " << room->metadata.room_id()
+                                      << ": " << w << "\n";
+                          }
                           bar.Update(0.99, "fused so far: " + u.progress().fused().map_category());
                         }
                       },
@@ -334,6 +338,14 @@ int RunCategorize(const ClientOptions& options, const std::vector<std::string>& 
               << Row(answer->vision()) << "   (" << answer->lmvgs() << " LMVGs, "
               << answer->images() << " images, dictionary " << answer->dictionary_version()
               << ")\n";
+    // A modality with no answer says why (issue 25): never an empty answer alone.
+    for (const auto& [name, d] : {std::pair{"laser", &answer->laser()},
+                                  std::pair{"vision", &answer->vision()},
+                                  std::pair{"fused", &answer->fused()}}) {
+      if (d->available()) continue;
+      std::cout << "    " << name << ": no answer: "
+                << (d->reason().empty() ? "(the server gave no reason)" : d->reason()) << "\n";
+    }
   }
   if (labelled > 1) {
     std::cout << "\naccuracy: " << correct << "/" << labelled << " = " << std::fixed

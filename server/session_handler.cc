@@ -16,9 +16,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-void FillDistribution(const categorize::Distribution& d, const CategorySet& categories,
-                      v1::CategoryDistribution* out) {
+void FillDistribution(const categorize::Distribution& d, const std::string& reason,
+                      const CategorySet& categories, v1::CategoryDistribution* out) {
   out->set_available(d.available);
+  if (!d.available) out->set_reason(reason.empty() ? "no data" : reason);
   for (int c = 0; c < d.size(); ++c) {
     auto* p = out->add_probabilities();
     p->set_category(categories.name(c));
@@ -267,6 +268,7 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
     for (const laser::TourRange& t : cutter_->Finish()) {
       if (laser_on_) RC_RETURN_IF_ERROR(ScheduleTourLocked(t.first, t.count));
     }
+    if (laser_on_ && session_.scans.empty()) WarnLocked("no scans");
     ended_ = true;
     end_time_ = Clock::now();
     MaybeFinalLocked();
@@ -291,32 +293,37 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
                            session_.scans.begin() + first + count);
     snapshot->odometry = session_.odometry;
     auto runtime = dictionary_->runtime;
-    return SubmitLocked([this, snapshot, runtime]() -> Result<std::optional<categorize::Distribution>> {
+    return SubmitLocked([this, snapshot, runtime, first]() -> Result<Outcome> {
       const auto odometry = laser::OdometryAtScans(*snapshot);
       auto tour = laser::BuildTourLmvg(*snapshot, odometry, 0,
                                        static_cast<int>(snapshot->scans.size()),
                                        runtime->model().vocabulary, runtime->options().pipeline);
       if (!tour.ok()) return tour.status();
-      // A tour too poor for an LMVG (few parts) casts no vote (as offline).
-      if (static_cast<int>(tour->map.parts.size()) < runtime->options().pipeline.min_parts) {
-        return std::optional<categorize::Distribution>();
-      }
+      tour->first_scan = first;
+      // A tour too poor for an LMVG casts no vote (as offline), but says why.
+      const std::string reason = laser::NoLmvgReason(*tour, runtime->options().pipeline);
+      if (!reason.empty()) return Outcome{std::nullopt, laser::DescribeMiss(*tour, reason)};
       RC_ASSIGN_OR_RETURN(auto d, runtime->LaserVote(tour->graph));
-      return std::optional<categorize::Distribution>(std::move(d));
+      return Outcome{std::move(d), ""};
     }, /*laser=*/true);
   }
 
   Status ScheduleImageLocked(const std::string& id, sensor::Image image) {
     auto runtime = dictionary_->runtime;
     auto img = std::make_shared<sensor::Image>(std::move(image));
-    return SubmitLocked([runtime, img, id]() -> Result<std::optional<categorize::Distribution>> {
+    return SubmitLocked([runtime, img, id]() -> Result<Outcome> {
       auto d = runtime->VisionVote(*img);
       if (!d.ok()) return d.status().WithContext("image " + id);
-      return std::optional<categorize::Distribution>(std::move(*d));
+      return Outcome{std::move(*d), ""};
     }, /*laser=*/false);
   }
 
-  using Work = std::function<Result<std::optional<categorize::Distribution>>()>;
+  // A task's result: a vote, or none and why (`miss`, laser tours only).
+  struct Outcome {
+    std::optional<categorize::Distribution> vote;
+    std::string miss;
+  };
+  using Work = std::function<Result<Outcome>()>;
 
   Status SubmitLocked(Work work, bool laser) {
     ++outstanding_;
@@ -324,17 +331,19 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
     const Status s = compute_->Submit(session_.robot_id, [this, work = std::move(work), laser] {
       // A cancelled, expired or failed session's queued work is skipped.
       const auto started = Clock::now();
-      Result<std::optional<categorize::Distribution>> r =
-          cancelled_flag() ? Result<std::optional<categorize::Distribution>>(
-                                 CancelledError("session cancelled"))
-                           : work();
+      Result<Outcome> r = cancelled_flag()
+                              ? Result<Outcome>(CancelledError("session cancelled"))
+                              : work();
       std::lock_guard<std::mutex> lock(mutex_);
       compute_s_ += std::chrono::duration<double>(Clock::now() - started).count();
       if (!r.ok()) {
         FinishLocked(ToGrpcStatus(r.status()));
-      } else if (r->has_value()) {
-        if (laser) votes_->AddLaser(**r); else votes_->AddVision(**r);
+      } else if (r->vote.has_value()) {
+        if (laser) votes_->AddLaser(*r->vote); else votes_->AddVision(*r->vote);
         QueueProgressLocked(/*final=*/false);
+      } else if (!r->miss.empty()) {
+        // Warned at once, not only in the final answer (issue 25).
+        WarnLocked(r->miss);
       }
       --outstanding_;
       MaybeFinalLocked();
@@ -354,7 +363,18 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
     return cancelled_ || finished_;
   }
 
-  void QueueProgressLocked(bool final) {
+  void WarnLocked(std::string warning) {
+    Logger("server")->warn("session {}: {}", session_.session_id, warning);
+    if (warning.rfind("tour @", 0) == 0 || warning == "no scans") {
+      votes_->AddLaserMiss(warning);
+    }
+    warnings_.push_back(std::move(warning));
+    QueueProgressLocked(/*final=*/false, warnings_.back());
+  }
+
+  // A progress message carries `warning`, the new one, if any; the final
+  // answer every warning of the session.
+  void QueueProgressLocked(bool final, const std::string& warning = "") {
     if (finished_) return;
     auto answer = votes_->Answer(*dictionary_->runtime);
     if (!answer.ok()) {
@@ -367,6 +387,11 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
     FillCategorization(*answer, dictionary_->runtime->model().categories,
                        dictionary_->runtime->fusion_weight(), c);
     c->set_dictionary_version(dictionary_->info.version());
+    if (final) {
+      for (const std::string& w : warnings_) c->add_warnings(w);
+    } else if (!warning.empty()) {
+      c->add_warnings(warning);
+    }
     if (final) {
       c->set_latency_ms(std::chrono::duration<double, std::milli>(Clock::now() - end_time_).count());
       Logger("server")->info("session {}: {} ({} LMVGs, {} images, {:.0f} ms after end)",
@@ -442,6 +467,7 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
   std::map<std::string, PendingImage> images_;
   int images_received_ = 0;
   std::optional<laser::TourCutter> cutter_;  // set at `start`
+  std::vector<std::string> warnings_;         // every warning so far
   bool laser_on_ = false;
   int64_t bytes_ = 0;
   int outstanding_ = 0;
@@ -459,9 +485,9 @@ class SessionReactor : public grpc::ServerBidiReactor<v1::SessionRequest, v1::Se
 
 void FillCategorization(const categorize::RoomAnswer& answer, const CategorySet& categories,
                         double laser_weight, v1::Categorization* out) {
-  FillDistribution(answer.laser, categories, out->mutable_laser());
-  FillDistribution(answer.vision, categories, out->mutable_vision());
-  FillDistribution(answer.fused, categories, out->mutable_fused());
+  FillDistribution(answer.laser, answer.laser_reason, categories, out->mutable_laser());
+  FillDistribution(answer.vision, answer.vision_reason, categories, out->mutable_vision());
+  FillDistribution(answer.fused, answer.fused_reason, categories, out->mutable_fused());
   out->set_lmvgs(answer.lmvgs);
   out->set_images(answer.images);
   out->set_laser_weight(laser_weight);

@@ -418,9 +418,9 @@ Result<std::shared_ptr<const ModelRuntime>> ModelRuntime::Create(
 }
 
 Result<std::vector<laser::TourLmvg>> ModelRuntime::Lmvgs(
-    const sensor::RoomSession& session) const {
+    const sensor::RoomSession& session, std::vector<std::string>* misses) const {
   if (!model_->has_laser()) return std::vector<laser::TourLmvg>{};
-  return laser::BuildSessionLmvgs(session, model_->vocabulary, options_.pipeline);
+  return laser::BuildSessionLmvgs(session, model_->vocabulary, options_.pipeline, misses);
 }
 
 Result<Distribution> ModelRuntime::LaserVote(const lmvg::Graph& graph) const {
@@ -468,8 +468,24 @@ std::string ModelRuntime::Describe() const {
   return out;
 }
 
+std::string SessionVotes::LaserReason() const {
+  if (!laser_.empty()) return "";
+  if (laser_misses_.empty()) return "no LMVG (no tour ended yet, or no scans)";
+  std::string out = "no LMVG: ";
+  const std::size_t shown = std::min<std::size_t>(laser_misses_.size(), 3);
+  for (std::size_t i = 0; i < shown; ++i) out += (i ? "; " : "") + laser_misses_[i];
+  if (laser_misses_.size() > shown) {
+    out += "; and " + std::to_string(laser_misses_.size() - shown) + " more tours";
+  }
+  return out;
+}
+
 Result<RoomAnswer> SessionVotes::Answer(const ModelRuntime& runtime) const {
-  return Answer(runtime.fusion_weight(), runtime.laser_balance(), runtime.fused_balance());
+  RC_ASSIGN_OR_RETURN(RoomAnswer a, Answer(runtime.fusion_weight(), runtime.laser_balance(),
+                                           runtime.fused_balance()));
+  if (!runtime.model().has_laser()) a.laser_reason = "the dictionary has no laser model";
+  if (!runtime.model().has_vision()) a.vision_reason = "the dictionary has no vision model";
+  return a;
 }
 
 Result<RoomAnswer> SessionVotes::Answer(double laser_weight,
@@ -487,13 +503,18 @@ Result<RoomAnswer> SessionVotes::Answer(double laser_weight,
   }
   a.lmvgs = static_cast<int>(laser_.size());
   a.images = static_cast<int>(vision_.size());
+  if (!a.laser.available) a.laser_reason = LaserReason();
+  if (!a.vision.available) a.vision_reason = "no images";
+  if (!a.fused.available) a.fused_reason = "neither laser nor vision answered";
   return a;
 }
 
 Result<RoomAnswer> CategorizeSession(const ModelRuntime& runtime,
                                      const sensor::RoomSession& session) {
   SessionVotes votes(runtime.num_categories());
-  RC_ASSIGN_OR_RETURN(auto tours, runtime.Lmvgs(session));
+  std::vector<std::string> misses;
+  RC_ASSIGN_OR_RETURN(auto tours, runtime.Lmvgs(session, &misses));
+  for (std::string& m : misses) votes.AddLaserMiss(std::move(m));
   for (const auto& t : tours) {
     RC_ASSIGN_OR_RETURN(Distribution d, runtime.LaserVote(t.graph));
     votes.AddLaser(d);

@@ -141,7 +141,10 @@ class ModelRuntime {
   std::string Describe() const;
 
   // The LMVGs of a session's scans, one per short tour.
-  Result<std::vector<laser::TourLmvg>> Lmvgs(const sensor::RoomSession& session) const;
+  // `misses`, when given, gets why each tour gave no LMVG
+  // (laser::BuildSessionLmvgs).
+  Result<std::vector<laser::TourLmvg>> Lmvgs(const sensor::RoomSession& session,
+                                             std::vector<std::string>* misses = nullptr) const;
   // Eq. (8) for one LMVG: ψ to every exemplar, averaged per category (or the
   // best of them, RuntimeOptions::laser_vote), then μ_i / Σ μ_j or, with
   // RuntimeOptions::laser_temperature, softmax(μ/τ).
@@ -171,6 +174,10 @@ struct RoomAnswer {
   Distribution fused;
   int lmvgs = 0;
   int images = 0;
+  // Why a modality has no answer (docs/spec.md §5.2); empty when available.
+  std::string laser_reason;
+  std::string vision_reason;
+  std::string fused_reason;
 };
 
 // Accumulates the votes of one session as its LMVGs and images arrive.
@@ -179,6 +186,11 @@ class SessionVotes {
   explicit SessionVotes(int num_categories) : k_(num_categories) {}
   void AddLaser(const Distribution& d) { laser_.push_back(d); }
   void AddVision(const Distribution& d) { vision_.push_back(d); }
+  // A tour that gave no LMVG, and why ("tour @F (N scans): REASON").
+  void AddLaserMiss(std::string why) { laser_misses_.push_back(std::move(why)); }
+  // Why the laser has no answer so far ("" while it has one): the tours
+  // that gave no LMVG (the first three, and how many more), or "no scans".
+  std::string LaserReason() const;
   // The room's laser distribution is the soft vote of its LMVGs, weighted by
   // `laser_balance` when that is not empty; then the pool of eq. (9), then
   // the fused answer weighted by `fused_balance` when that is not empty.
@@ -191,6 +203,7 @@ class SessionVotes {
   int k_;
   std::vector<Distribution> laser_;
   std::vector<Distribution> vision_;
+  std::vector<std::string> laser_misses_;
 };
 
 // The whole session at once (offline evaluation, one-shot RPC).

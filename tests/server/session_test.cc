@@ -3,6 +3,7 @@
 // the Session RPC and compared with the offline pipeline.
 
 #include <future>
+#include <limits>
 #include <set>
 #include <thread>
 
@@ -125,7 +126,8 @@ TEST_F(SessionTest, StreamedAnswerEqualsTheOfflinePipeline) {
     const auto& room = (*rooms_)[r];
     int progress = 0;
     auto streamed = c.StreamSession(Recorded(room), [&](const v1::SessionUpdate& u) {
-      if (u.has_progress()) ++progress;
+      // A tour that gives no LMVG sends a warning instead of a vote.
+      if (u.has_progress() && u.progress().warnings_size() == 0) ++progress;
     });
     ASSERT_TRUE(streamed.ok()) << streamed.status().ToString();
     auto offline = categorize::CategorizeSession(**runtime, room.session);
@@ -372,6 +374,94 @@ TEST_F(SessionTest, BadInputGetsASpecificStatusAndMessage) {
   client::RoomcatClient cl(server->InProcessChannel(), {.deadline_s = 30});
   EXPECT_EQ(cl.ListDictionaries()->active_version(), "v1");
   EXPECT_EQ(cl.ExportDictionary("v1")->second, *dictionary_);
+}
+
+// Issue 25: a lost return is no return, whatever the value a driver writes;
+// a session whose laser gives nothing says why, in a progress warning as soon
+// as a tour is known to give no LMVG, and in the final answer.
+TEST_F(SessionTest, LostReturnsAreNoReturnsAndAnEmptyLaserAnswerSaysWhy) {
+  TempDir db;
+  auto server = ServerWithDictionary(db);
+  client::RoomcatClient c(server->InProcessChannel(), {.deadline_s = 120});
+  const auto& room = rooms_->front();
+  auto clean = c.StreamSession(Recorded(room));
+  ASSERT_TRUE(clean.ok()) << clean.status().ToString();
+  ASSERT_GT(clean->lmvgs(), 0);
+  for (float v : {std::numeric_limits<float>::infinity(), std::nanf(""),
+                  -std::numeric_limits<float>::infinity(), -1.0f, 1e6f}) {
+    v1::RecordedSession holed = Recorded(room);
+    holed.clear_images();
+    for (auto& scan : *holed.mutable_scans()) {
+      for (int i = 0; i < scan.ranges_size(); i += 7) scan.set_ranges(i, v);
+    }
+    auto a = c.StreamSession(holed);
+    ASSERT_TRUE(a.ok()) << v << ": " << a.status().ToString();
+    EXPECT_EQ(a->lmvgs(), clean->lmvgs()) << "every 7th range " << v;
+    EXPECT_TRUE(a->laser().available());
+    EXPECT_EQ(a->laser().reason(), "");
+    EXPECT_FALSE(a->vision().available());
+    EXPECT_EQ(a->vision().reason(), "no images");
+  }
+  // A blinded laser: every scan accepted, no LMVG, and the reason.
+  v1::RecordedSession blind = Recorded(room);
+  blind.clear_images();
+  for (auto& scan : *blind.mutable_scans()) {
+    for (int i = 0; i < scan.ranges_size(); ++i) {
+      scan.set_ranges(i, std::numeric_limits<float>::infinity());
+    }
+  }
+  std::vector<std::string> warnings;
+  int votes = 0;
+  auto b = c.StreamSession(blind, [&](const v1::SessionUpdate& u) {
+    if (!u.has_progress()) return;
+    if (u.progress().warnings_size() == 0) ++votes;
+    for (const auto& w : u.progress().warnings()) warnings.push_back(w);
+    EXPECT_FALSE(u.progress().laser().reason().empty());
+  });
+  ASSERT_TRUE(b.ok()) << b.status().ToString();
+  EXPECT_EQ(b->lmvgs(), 0);
+  EXPECT_EQ(votes, 0);
+  // One warning per tour: every tour of the clean room, voting or not.
+  ASSERT_EQ(static_cast<int>(warnings.size()), clean->lmvgs() + clean->warnings_size());
+  EXPECT_NE(warnings[0].find("too few valid ranges (0.0 %"), std::string::npos) << warnings[0];
+  EXPECT_EQ(b->warnings_size(), static_cast<int>(warnings.size()));
+  EXPECT_FALSE(b->laser().available());
+  EXPECT_NE(b->laser().reason().find("no LMVG: tour @0 ("), std::string::npos)
+      << b->laser().reason();
+  EXPECT_NE(b->laser().reason().find("too few valid ranges"), std::string::npos);
+  EXPECT_FALSE(b->fused().available());
+  EXPECT_EQ(b->fused().reason(), "neither laser nor vision answered");
+  EXPECT_EQ(b->fused().map_category(), "");
+  // The one-shot RPC gives the same reason.
+  auto one = c.Categorize(blind);
+  ASSERT_TRUE(one.ok()) << one.status().ToString();
+  EXPECT_EQ(one->laser().reason(), b->laser().reason());
+  // No scans at all.
+  v1::RecordedSession none = Recorded(room);
+  none.clear_images();
+  none.clear_scans();
+  none.clear_odometry();
+  auto n = c.StreamSession(none);
+  ASSERT_TRUE(n.ok()) << n.status().ToString();
+  EXPECT_EQ(n->laser().reason(), "no LMVG: no scans");
+  ASSERT_EQ(n->warnings_size(), 1);
+  EXPECT_EQ(n->warnings(0), "no scans");
+  // Impossible geometry stays INVALID_ARGUMENT naming the field.
+  v1::SessionRequest zero_step = Scan(room, 0), fov = Scan(room, 0), ranges = Scan(room, 0);
+  zero_step.mutable_scan()->set_angle_increment(0.0f);
+  fov.mutable_scan()->set_angle_min(-4.0f);
+  fov.mutable_scan()->set_angle_max(4.0f);
+  fov.mutable_scan()->set_angle_increment(8.0f / (fov.scan().ranges_size() - 1));
+  ranges.mutable_scan()->set_range_min(6.0f);
+  ranges.mutable_scan()->set_range_max(5.0f);
+  const std::pair<v1::SessionRequest, const char*> bad[] = {
+      {zero_step, "angle_increment"}, {fov, "field of view"}, {ranges, "range_max"}};
+  for (const auto& [msg, field] : bad) {
+    const grpc::Status s = RawSession(*server, {Start(), msg, End()});
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << field;
+    EXPECT_NE(s.error_message().find(field), std::string::npos) << s.error_message();
+    EXPECT_NE(s.error_message().find("scan 0"), std::string::npos) << s.error_message();
+  }
 }
 
 TEST_F(SessionTest, WithoutAnActiveDictionarySessionsAreRefused) {

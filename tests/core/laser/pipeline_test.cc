@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <string>
@@ -115,6 +116,7 @@ TEST(PipelineTest, TwentyPercentDropoutsKeepLmvgSizeWithinFifteenPercent) {
     ASSERT_EQ(b->size(), a->size());
     for (std::size_t t = 0; t < a->size(); ++t) {
       const double na = (*a)[t].graph.size(), nb = (*b)[t].graph.size();
+      std::printf("seed %u tour %zu: %g nodes clean, %g at 20 %% dropouts\n", seed, t, na, nb);
       EXPECT_GT(na, 10);
       EXPECT_NEAR(nb, na, 0.15 * na) << "tour " << t;
     }
