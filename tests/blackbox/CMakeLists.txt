@@ -29,7 +29,7 @@ add_test(NAME blackbox
          COMMAND ${ROOMCAT_PYTHON} -m unittest -v test_bad_input test_kill9 test_health test_overload
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME blackbox_issue24_findings
-         COMMAND ${ROOMCAT_PYTHON} -m unittest -v test_issue24_findings test_issue24_more
+         COMMAND ${ROOMCAT_PYTHON} -m unittest -v test_issue24_findings test_issue24_more test_issue25
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(blackbox blackbox_issue24_findings PROPERTIES
   ENVIRONMENT "${_bb_env}" TIMEOUT ${ROOMCAT_BLACKBOX_TIMEOUT} LABELS blackbox)
