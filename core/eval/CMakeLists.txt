@@ -23,3 +23,5 @@ roomcat_core_library(roomcat_core_eval
     roomcat_proto_msgs
     ZLIB::ZLIB
 )
+# `roomcat eval`'s experiments behind RunExperiment (links the baselines).
+add_subdirectory(experiments)
