@@ -37,8 +37,9 @@ Result<RecallScore> ScoreAnswers(const std::vector<Distribution>& rooms,
                                  const std::vector<CategoryId>& labels, int k);
 
 // The w in {0, step, …, 1} whose fused answers score best: highest Msr, then
-// highest Acc, then the w nearest 0.5 (the rule of the evaluation's
-// eval::BestWeight, so the server's w is chosen as the measured one was).
+// highest Acc, then the w nearest 0.5 (ties are common on small sets; the
+// middle is the least committal). The evaluation chooses w with it too, so
+// the server's w is chosen as the measured one was.
 Result<double> ChooseFusionWeight(const std::vector<Distribution>& laser,
                                   const std::vector<Distribution>& vision,
                                   const std::vector<CategoryId>& labels, int k,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/categorize/fusion_calibration.h"
 #include "core/common/options.h"
 
 namespace roomcat::eval {
@@ -48,21 +49,6 @@ Result<std::vector<WeightPoint>> SweepWeights(
     out.push_back({w, ms});
   }
   return out;
-}
-
-WeightPoint BestWeight(const std::vector<WeightPoint>& sweep) {
-  WeightPoint best = sweep.front();
-  constexpr double kTie = 1e-9;
-  for (const WeightPoint& p : sweep) {
-    const double dm = p.measures.msr - best.measures.msr;
-    const double da = p.measures.acc - best.measures.acc;
-    if (dm > kTie || (std::abs(dm) <= kTie && da > kTie) ||
-        (std::abs(dm) <= kTie && std::abs(da) <= kTie &&
-         std::abs(p.w - 0.5) < std::abs(best.w - 0.5))) {
-      best = p;
-    }
-  }
-  return best;
 }
 
 Result<std::vector<Distribution>> FuseAll(
@@ -112,15 +98,20 @@ Result<InnerCvWeights> ChooseWeightsByInnerCv(
                 scored.push_back(r);
               }
             }
-            RC_ASSIGN_OR_RETURN(std::vector<WeightPoint> sweep,
-                                SweepWeights(l, v, laser.room_label, scored, k, weights.step));
-            const double w = BestWeight(sweep).w;
-            std::vector<Distribution> fused;
+            std::vector<Distribution> scored_l, scored_v;
             std::vector<CategoryId> labels;
             for (int r : scored) {
-              RC_ASSIGN_OR_RETURN(Distribution d, categorize::Fuse(l[r], v[r], w));
-              fused.push_back(std::move(d));
+              scored_l.push_back(l[r]);
+              scored_v.push_back(v[r]);
               labels.push_back(laser.room_label[r]);
+            }
+            // The rule training uses, so that the measured w is the served one.
+            RC_ASSIGN_OR_RETURN(const double w, categorize::ChooseFusionWeight(
+                                                    scored_l, scored_v, labels, k, weights.step));
+            std::vector<Distribution> fused;
+            for (size_t i = 0; i < scored.size(); ++i) {
+              RC_ASSIGN_OR_RETURN(Distribution d, categorize::Fuse(scored_l[i], scored_v[i], w));
+              fused.push_back(std::move(d));
             }
             RC_ASSIGN_OR_RETURN(std::vector<double> balance, categorize::FitRecallBalance(fused, labels, k));
             out.fold_weight[f] = w;

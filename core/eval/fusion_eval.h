@@ -35,16 +35,13 @@ struct FusionWeightOptions {
   Status Validate() const;
 };
 
-// Measures of the fused answers of `rooms` (indices) for every w on the grid.
+// Measures of the fused answers of `rooms` (indices) for every w on the grid
+// (the report's sweep; the best w is categorize::ChooseFusionWeight's).
 Result<std::vector<WeightPoint>> SweepWeights(
     const std::vector<Distribution>& laser,
     const std::vector<Distribution>& vision,
     const std::vector<CategoryId>& labels, const std::vector<int>& rooms,
     int num_categories, double step);
-
-// The best point: highest Msr, then highest Acc, then the w nearest 0.5
-// (ties are common on small sets; the middle is the least committal).
-WeightPoint BestWeight(const std::vector<WeightPoint>& sweep);
 
 Result<std::vector<Distribution>> FuseAll(
     const std::vector<Distribution>& laser,
@@ -65,7 +62,8 @@ struct InnerCvWeights {
 // For every outer fold: inner leave-one-group-out over its training rooms
 // (laser: a dictionary from the inner training rooms; vision: the greedy
 // dictionary without the outer and inner held-out groups, τ of the outer
-// fold), then w = BestWeight of the inner predictions, then the recall
+// fold), then w = categorize::ChooseFusionWeight of the inner predictions
+// (training's rule: highest Msr, then Acc, then nearest 0.5), then the recall
 // balance of those inner predictions fused at w (ApplyRecallBalance on the
 // fused answer of an outer test room: the laser balance's idea applied after
 // the pool, so that it also undoes vision's category bias). The outer test

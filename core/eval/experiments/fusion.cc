@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/categorize/fusion_calibration.h"
 #include "core/categorize/recall_balance.h"
 #include "core/eval/fusion_eval.h"
 #include "core/eval/plots.h"
@@ -47,7 +48,11 @@ Result<ExperimentReport> RunFusion(const ExperimentContext& ctx) {
   auto sweep = SweepWeights(laser->rooms, vision->rooms, rooms.labels,
                                   all, k, wo.step);
   if (!sweep.ok()) return sweep.status();
-  const WeightPoint best = BestWeight(*sweep);
+  // w picked on the test rooms (the paper's protocol), by training's rule.
+  auto best_on_test = categorize::ChooseFusionWeight(laser->rooms, vision->rooms, rooms.labels, k,
+                                                     wo.step);
+  if (!best_on_test.ok()) return best_on_test.status();
+  const double best_w = *best_on_test;
 
   Progress ibar(ctx, "inner CV for w");
   auto inner = ChooseWeightsByInnerCv(
@@ -59,7 +64,7 @@ Result<ExperimentReport> RunFusion(const ExperimentContext& ctx) {
   if (!inner.ok()) return inner.status();
   ibar.Done();
 
-  std::vector<double> w_best(all.size(), best.w),
+  std::vector<double> w_best(all.size(), best_w),
       w_default(all.size(), trainer.laser_weight);
   auto fused_best = FuseAll(laser->rooms, vision->rooms, w_best);
   auto fused_inner =
@@ -123,7 +128,7 @@ Result<ExperimentReport> RunFusion(const ExperimentContext& ctx) {
   if (s.ok()) {
     s = add(
         *fused_best, "fusion_best_on_test.svg",
-        "Fused, w = " + F2(best.w) + " (best on test)",
+        "Fused, w = " + F2(best_w) + " (best on test)",
         "paper's protocol (Table 7): w picked on the test rooms — optimistic");
   }
   if (s.ok()) {
@@ -145,7 +150,7 @@ Result<ExperimentReport> RunFusion(const ExperimentContext& ctx) {
   if (!s.ok()) return s;
   s = WriteTextFile(
       args.out / "fusion_weight_sweep.svg",
-      WeightSweepSvg(*sweep, {best.w},
+      WeightSweepSvg(*sweep, {best_w},
                            "Fusion: Msr and Acc vs laser weight w"));
   std::vector<BoxSeries> box = {{"laser", {}}, {"vision", {}}};
   for (size_t r = 0; r < all.size(); ++r) {
@@ -168,7 +173,7 @@ Result<ExperimentReport> RunFusion(const ExperimentContext& ctx) {
         "| Std |\n|---|---|---|---|\n";
   for (const auto& p : *sweep) {
     const int pct = static_cast<int>(std::lround(p.w * 100));
-    if (pct % 10 == 0 || std::abs(p.w - best.w) < 1e-9 || pct == 88) {
+    if (pct % 10 == 0 || std::abs(p.w - best_w) < 1e-9 || pct == 88) {
       md << "| " << F2(p.w) << " | " << F2(p.measures.msr) << " | "
          << F2(p.measures.acc) << " | " << F2(p.measures.std) << " |\n";
     }

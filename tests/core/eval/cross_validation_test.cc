@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <random>
+#include <tuple>
 
+#include "core/categorize/fusion_calibration.h"
 #include "core/eval/fusion_eval.h"
 
 namespace roomcat::eval {
@@ -535,6 +537,46 @@ TEST(FusionEvalTest, WeightZeroIsVisionAndOneIsLaser) {
   EXPECT_DOUBLE_EQ(sweep->back().w, 1.0);
   EXPECT_DOUBLE_EQ(sweep->back().measures.msr, only(laser).msr);
   EXPECT_DOUBLE_EQ(sweep->back().measures.acc, only(laser).acc);
+}
+
+// The evaluation picks w with training's rule (categorize::ChooseFusionWeight):
+// the chosen w is a best point of the report's sweep, highest Msr, then Acc,
+// then nearest 0.5, on the same grid.
+TEST(FusionEvalTest, TheChosenWeightIsTheSweepsBestPoint) {
+  for (uint64_t seed : {3u, 4u, 5u, 6u}) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0.01, 1);
+    const int k = 3, n = 12;
+    std::vector<Distribution> laser, vision;
+    std::vector<CategoryId> labels;
+    std::vector<int> rooms;
+    for (int r = 0; r < n; ++r) {
+      Distribution l{{u(rng), u(rng), u(rng)}, true}, v{{u(rng), u(rng), u(rng)}, true};
+      for (auto* d : {&l, &v}) {
+        const double s = d->p[0] + d->p[1] + d->p[2];
+        for (double& p : d->p) p /= s;
+      }
+      laser.push_back(l);
+      vision.push_back(v);
+      labels.push_back(r % k);
+      rooms.push_back(r);
+    }
+    auto sweep = SweepWeights(laser, vision, labels, rooms, k, 0.05);
+    auto w = categorize::ChooseFusionWeight(laser, vision, labels, k, 0.05);
+    ASSERT_TRUE(sweep.ok() && w.ok()) << "seed " << seed;
+    const WeightPoint* chosen = nullptr;
+    for (const WeightPoint& p : *sweep) {
+      if (p.w == *w) chosen = &p;
+    }
+    ASSERT_NE(chosen, nullptr) << "seed " << seed << ": w " << *w << " is not on the grid";
+    for (const WeightPoint& p : *sweep) {
+      const auto key = [](const WeightPoint& q) {
+        return std::make_tuple(std::lround(q.measures.msr * 1e6), std::lround(q.measures.acc * 1e6),
+                               -std::abs(q.w - 0.5));
+      };
+      EXPECT_LE(key(p), key(*chosen)) << "seed " << seed << ": w " << p.w << " beats " << *w;
+    }
+  }
 }
 
 TEST(FusionEvalTest, InnerCvWeightIgnoresTheOuterTestRoom) {
