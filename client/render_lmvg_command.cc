@@ -78,7 +78,7 @@ int RunRenderLmvgCommand(const std::vector<std::string>& args) {
     if (!g.ok()) return Fail(g.status().WithContext(flags["--lmvg"]));
     graph = std::move(g).value();
   } else {
-    int first = 0, scans = 225;
+    int first = 0, scans = laser::LocalMapOptions{}.scans_per_map;
     if (flags.count("--first") &&
         !ParseCount("--first", flags["--first"], &first))
       return 2;

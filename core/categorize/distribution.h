@@ -26,6 +26,10 @@ struct Distribution {
 };
 
 // How a part's affinities to one category's exemplars become μ_i.
+// w of eq. (9), the laser's share of the linear opinion pool: the paper's
+// value (§7.3.3), the default wherever w is not learned.
+inline constexpr double kPaperLaserWeight = 0.88;
+
 enum class LaserVote {
   kMean,  // paper eq. (8): the mean ψ over the category's exemplars
   kBest,  // the best (largest) ψ, as the vision vote does (evaluation variant)

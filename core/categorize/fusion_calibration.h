@@ -20,7 +20,7 @@ struct FusionCalibration {
   LaserVote vote = LaserVote::kMean;
   bool temperature = false;    // laser softmax(μ/τ) on
   bool laser_balance = false;  // the laser recall balance applied before the pool
-  double laser_weight = 0.88;  // w of eq. (9)
+  double laser_weight = kPaperLaserWeight;  // w of eq. (9)
   bool weight_fitted = true;   // false: w was fixed by the caller (roomcat train --laser-weight)
   std::vector<double> fused_balance;  // one per category, > 0; empty = none
   int rooms = 0;                      // training rooms with both answers

@@ -48,7 +48,7 @@ struct RoomModel {
   // config_path hold file names only); absent for the built-in descriptor
   // and in dictionaries from before it was recorded.
   std::optional<vision::DnnExtractorOptions> feature_config;
-  double laser_weight = 0.88;                // w of eq. (9), paper §7.3.3
+  double laser_weight = kPaperLaserWeight;   // w of eq. (9), paper §7.3.3
   // softmax(μ/τ) temperatures of the two laser vote rules, calibrated at
   // training (0: not calibrated). Used only with RuntimeOptions::laser_temperature.
   double laser_temperature_mean = 0;
@@ -157,7 +157,7 @@ class ModelRuntime {
   std::shared_ptr<const RoomModel> model_;
   RuntimeOptions options_;
   std::vector<double> laser_balance_;
-  double fusion_weight_ = 0.88;
+  double fusion_weight_ = kPaperLaserWeight;
   std::vector<double> fused_balance_;
   std::vector<matching::HashedGraph> hashed_exemplars_;
   std::unique_ptr<matching::BatchMatcher> matcher_;  // thread-safe, caches ψ

@@ -40,7 +40,7 @@ struct TrainerOptions {
   // fixes w = laser_weight for every rule (roomcat train --laser-weight);
   // laser_weight is also the w of a model without both modalities.
   bool learn_laser_weight = true;
-  double laser_weight = 0.88;
+  double laser_weight = kPaperLaserWeight;
   // λ of the laser recall balance: its weights maximize the training rooms'
   // Msr − λ·Std instead of their Msr (FitRecallBalance). 0 = Msr alone; at
   // most kMaxStdPenalty (beyond it the fit is "equal recalls at any cost").
@@ -52,7 +52,7 @@ struct TrainerOptions {
   // dictionary may hold; beyond it another mini-batch epoch compresses the
   // stacked exemplars (paper §5.2 online mode).
   int max_laser_exemplars = 400;
-  int max_vision_exemplars = 5000;
+  int max_vision_exemplars = learning::kDefaultMaxDictionarySize;
   Status Validate() const;
 
   TrainerOptions();

@@ -90,10 +90,14 @@ Result<MiniBatchResult> RunMcabeOffline(AffinityProvider& source,
                                         const MiniBatchOptions& options = {},
                                         ThreadPool* pool = nullptr);
 
+// Most exemplars of an incrementally grown dictionary unless told otherwise:
+// the service's bound on vision exemplars (learning.max_dictionary_size).
+inline constexpr int kDefaultMaxDictionarySize = 5000;
+
 struct OnlineMcabeOptions {
   // Most exemplars the dictionary may hold (all categories together); >= the
   // number of categories. Exceeding it triggers another epoch (§5.2).
-  int max_dictionary_size = 1000;
+  int max_dictionary_size = kDefaultMaxDictionarySize;
   MiniBatchOptions batching;  // batch size, seeds, MCABE options
 
   Status Validate() const;

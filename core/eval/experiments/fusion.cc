@@ -173,7 +173,7 @@ Result<ExperimentReport> RunFusion(const ExperimentContext& ctx) {
         "| Std |\n|---|---|---|---|\n";
   for (const auto& p : *sweep) {
     const int pct = static_cast<int>(std::lround(p.w * 100));
-    if (pct % 10 == 0 || std::abs(p.w - best_w) < 1e-9 || pct == 88) {
+    if (pct % 10 == 0 || std::abs(p.w - best_w) < 1e-9 || std::abs(p.w - categorize::kPaperLaserWeight) < 1e-9) {
       md << "| " << F2(p.w) << " | " << F2(p.measures.msr) << " | "
          << F2(p.measures.acc) << " | " << F2(p.measures.std) << " |\n";
     }
