@@ -64,14 +64,23 @@ Status CheckMin(std::string_view field, double value, double min) {
 }
 
 Status CheckLaserVote(const std::string& value) {
-  if (categorize::ParseLaserVote(value).ok()) return Status::Ok();
-  return InvalidArgumentError("laser.vote must be \"mean\" (eq. 8) or \"best\", got '" + value +
-                              "'");
+  // The names are core's (categorize::ParseLaserVote); the message names the field.
+  auto vote = categorize::ParseLaserVote(value);
+  if (vote.ok()) return Status::Ok();
+  const std::string m = vote.status().message();
+  constexpr std::string_view kCore = "laser vote";
+  return InvalidArgumentError("laser.vote" +
+                              (m.rfind(kCore, 0) == 0 ? m.substr(kCore.size()) : ": " + m));
 }
 
 }  // namespace
 
+// Where the core has the option, its struct's default is the server's: one
+// source (tests/server/options_defaults_test.cc checks the proto's comments).
 void ApplyDefaults(v1::ServerOptions* o) {
+  const categorize::TrainerOptions trainer;
+  const categorize::RuntimeOptions& runtime = trainer.runtime;
+  const laser::Layer1Options& layer1 = trainer.vocabulary.layer1;
   if (!o->has_listen_address()) o->set_listen_address("127.0.0.1:50051");
   if (!o->has_database_path()) o->set_database_path("roomcat.db");
   if (!o->has_compute_threads()) o->set_compute_threads(0);
@@ -95,25 +104,32 @@ void ApplyDefaults(v1::ServerOptions* o) {
   if (!s->has_idle_timeout_s()) s->set_idle_timeout_s(120);
 
   auto* m = o->mutable_matching();
-  if (!m->has_sigma_eta()) m->set_sigma_eta(0.2);
-  if (!m->has_sigma_d()) m->set_sigma_d(0.2);
-  if (!m->has_sigma_alpha()) m->set_sigma_alpha(0.35);
-  if (!m->has_merge_radius()) m->set_merge_radius(0.25);
+  if (!m->has_sigma_eta()) m->set_sigma_eta(runtime.matching.sigma_eta);
+  if (!m->has_sigma_d()) m->set_sigma_d(runtime.matching.sigma_d);
+  if (!m->has_sigma_alpha()) m->set_sigma_alpha(runtime.matching.sigma_alpha);
+  if (!m->has_merge_radius()) m->set_merge_radius(runtime.matching.merge_radius);
+  // The server's own: half the offline matcher's (matching::BatchOptions),
+  // bounding a long-running process's memory.
   if (!m->has_cache_capacity()) m->set_cache_capacity(100000);
 
   auto* l = o->mutable_laser();
-  if (!l->has_fragment_length()) l->set_fragment_length(0.10);
-  if (!l->has_chain_break_jump()) l->set_chain_break_jump(0.15);
-  if (!l->has_tour_length()) l->set_tour_length(225);
-  if (!l->has_node_keep_fraction()) l->set_node_keep_fraction(1.0 / 3.0);
-  if (!l->has_vote()) l->set_vote("mean");
-  if (!l->has_temperature()) l->set_temperature(false);
+  if (!l->has_fragment_length()) l->set_fragment_length(layer1.fragment_length);
+  if (!l->has_chain_break_jump()) l->set_chain_break_jump(layer1.chain_break_jump);
+  if (!l->has_tour_length()) l->set_tour_length(runtime.pipeline.local_map.scans_per_map);
+  if (!l->has_node_keep_fraction())
+    l->set_node_keep_fraction(runtime.pipeline.lmvg.node_keep_fraction);
+  if (!l->has_vote()) l->set_vote(categorize::LaserVoteName(runtime.laser_vote));
+  if (!l->has_temperature()) l->set_temperature(runtime.laser_temperature);
+  if (!l->has_min_tour_scans()) l->set_min_tour_scans(runtime.pipeline.min_tour_scans);
+  if (!l->has_min_parts()) l->set_min_parts(runtime.pipeline.min_parts);
+  if (!l->has_path_break_gap_s()) l->set_path_break_gap_s(runtime.pipeline.path_break_gap_s);
 
   auto* v = o->mutable_vision();
-  if (!v->has_resize_width()) v->set_resize_width(500);
-  if (!v->has_min_diagonal_fraction()) v->set_min_diagonal_fraction(0.5);
-  if (!v->has_min_side_ratio()) v->set_min_side_ratio(1.0 / 3.0);
-  if (!v->has_max_overlap()) v->set_max_overlap(0.9);
+  if (!v->has_resize_width()) v->set_resize_width(runtime.vision.target_width);
+  if (!v->has_min_diagonal_fraction())
+    v->set_min_diagonal_fraction(runtime.vision.filter.min_diagonal_fraction);
+  if (!v->has_min_side_ratio()) v->set_min_side_ratio(runtime.vision.filter.min_side_ratio);
+  if (!v->has_max_overlap()) v->set_max_overlap(runtime.vision.filter.max_overlap_fraction);
 
   auto* u = o->mutable_upstream();
   if (!u->has_initial_backoff_s()) u->set_initial_backoff_s(0.5);
@@ -121,11 +137,12 @@ void ApplyDefaults(v1::ServerOptions* o) {
   if (!u->has_forward_interval_s()) u->set_forward_interval_s(5);
 
   auto* g = o->mutable_learning();
-  if (!g->has_batch_size()) g->set_batch_size(2000);
-  if (!g->has_max_dictionary_size()) g->set_max_dictionary_size(5000);
-  if (!g->has_max_laser_exemplars()) g->set_max_laser_exemplars(400);
-  if (!g->has_seed()) g->set_seed(1);
-  if (!g->has_laser_balance_std_penalty()) g->set_laser_balance_std_penalty(2);
+  if (!g->has_batch_size()) g->set_batch_size(trainer.vision_batching.batch_size);
+  if (!g->has_max_dictionary_size()) g->set_max_dictionary_size(trainer.max_vision_exemplars);
+  if (!g->has_max_laser_exemplars()) g->set_max_laser_exemplars(trainer.max_laser_exemplars);
+  if (!g->has_seed()) g->set_seed(trainer.vision_batching.seed);
+  if (!g->has_laser_balance_std_penalty())
+    g->set_laser_balance_std_penalty(trainer.laser_balance_std_penalty);
 }
 
 Status ValidateAuthOptions(const v1::AuthOptions& auth) {
@@ -256,6 +273,9 @@ Status ValidateServerOptions(const v1::ServerOptions& o) {
       CheckPositive("laser.chain_break_jump", l.chain_break_jump()),
       CheckMin("laser.tour_length", l.tour_length(), 2),
       CheckRange("laser.node_keep_fraction", l.node_keep_fraction(), 1e-6, 1),
+      CheckMin("laser.min_tour_scans", l.min_tour_scans(), 1),
+      CheckMin("laser.min_parts", l.min_parts(), 0),
+      CheckPositive("laser.path_break_gap_s", l.path_break_gap_s()),
       CheckLaserVote(l.vote()),
       CheckMin("vision.resize_width", v.resize_width(), 16),
       CheckRange("vision.min_diagonal_fraction", v.min_diagonal_fraction(), 0, 1),
@@ -341,6 +361,9 @@ categorize::RuntimeOptions RuntimeOptionsFrom(const v1::ServerOptions& o) {
   r.batch.cache_capacity = o.matching().cache_capacity();
   r.pipeline.local_map.scans_per_map = o.laser().tour_length();
   r.pipeline.lmvg.node_keep_fraction = o.laser().node_keep_fraction();
+  r.pipeline.min_tour_scans = o.laser().min_tour_scans();
+  r.pipeline.min_parts = o.laser().min_parts();
+  r.pipeline.path_break_gap_s = o.laser().path_break_gap_s();
   // Validated by ValidateServerOptions; an unset value stays the mean.
   if (auto vote = categorize::ParseLaserVote(o.laser().vote()); vote.ok()) r.laser_vote = *vote;
   r.laser_temperature = o.laser().temperature();

@@ -3,3 +3,8 @@ roomcat_add_test(roomcat_server_test
           server_test.cc
           session_test.cc tls_test.cc
   DEPS roomcat_server_lib roomcat_client roomcat_core_sim roomcat_testing_rooms OpenSSL::Crypto)
+# The options proto's documented defaults, ApplyDefaults and the core structs
+# agree (issue 30).
+roomcat_add_test(roomcat_options_defaults_test
+  SOURCES options_defaults_test.cc
+  DEPS roomcat_server_lib)
