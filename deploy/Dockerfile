@@ -1,42 +1,54 @@
 # roomcatd and the roomcat CLI on Debian 12 (bookworm), in two stages:
 #   build   - the same scripts a developer runs (deploy/install-deps.sh,
-#             deploy/build.sh), tests off;
-#   runtime - only the shared libraries the two binaries link (found with ldd
-#             in the build stage, so the list cannot drift from the build),
-#             a non-root user and a gRPC health check.
+#             deploy/build.sh), tests off; or binaries built on the host
+#             (ROOMCAT_BINARIES=staged, below);
+#   runtime - Debian 12 slim with only the shared libraries the two binaries
+#             load (deploy/stage-runtime.sh: the ldd closure, and the Debian
+#             package of each in /usr/local/share/roomcat/runtime-packages.txt,
+#             so nothing drifts from the build), a non-root user and a gRPC
+#             health check. No apt in this stage: no network needed.
 #
 #   docker build -f deploy/Dockerfile -t roomcat:0.1.0 .
 #   docker run --rm -p 50051:50051 -v roomcat-data:/var/lib/roomcat roomcat:0.1.0
 #
 # The store lives in /var/lib/roomcat (a volume); the config in
 # /etc/roomcat/roomcatd.conf (replace it with a bind mount or a ConfigMap).
+# An engine with no registry to pull debian:bookworm from: deploy/base-image.sh.
+
+# The packages of the runtime base: their libraries are not shipped again.
+FROM debian:bookworm-slim AS base-packages
+RUN dpkg-query -W -f='${Package}\n' > /base-packages.txt
 
 FROM debian:bookworm AS build
 ENV DEBIAN_FRONTEND=noninteractive
+# Where the binaries come from:
+#   source (default) - compiled here, with the scripts a developer runs;
+#   staged           - already compiled: the build context is a folder that
+#                      deploy/stage-runtime.sh filled from a Debian 12 host
+#                      build (deploy/image-test.sh does this, so the test
+#                      command compiles nothing twice), with staged/ in it.
+# Both end in /out, staged by the same deploy/stage-runtime.sh. (A shell
+# switch, not a stage chosen by FROM: the classic builder, all an engine
+# without buildx has, runs every stage before the target.)
+ARG ROOMCAT_BINARIES=source
 WORKDIR /src
 # Dependencies first, so a source change does not reinstall them.
 COPY deploy/install-deps.sh deploy/install-deps.sh
-RUN bash deploy/install-deps.sh && rm -rf /var/lib/apt/lists/*
+RUN if [ "$ROOMCAT_BINARIES" = source ]; then \
+      bash deploy/install-deps.sh && rm -rf /var/lib/apt/lists/*; fi
 COPY . .
-RUN rm -rf build build-* \
- && bash deploy/build.sh -DROOMCAT_BUILD_TESTS=OFF -DROOMCAT_BUILD_BENCHMARKS=OFF \
- && install -D -m 0755 build/server/roomcatd /out/usr/local/bin/roomcatd \
- && install -D -m 0755 build/client/roomcat /out/usr/local/bin/roomcat \
- && strip --strip-unneeded /out/usr/local/bin/roomcatd /out/usr/local/bin/roomcat \
- && for lib in $(ldd /out/usr/local/bin/roomcatd /out/usr/local/bin/roomcat \
-                 | awk '/=> \//{print $3}' | sort -u); do \
-      dpkg -S "$(readlink -f "$lib")" | cut -d: -f1; \
-    done | sort -u > /out/runtime-packages.txt \
- && echo "runtime packages: $(wc -l < /out/runtime-packages.txt)"
+COPY --from=base-packages /base-packages.txt /tmp/base-packages.txt
+RUN case "$ROOMCAT_BINARIES" in \
+      source) rm -rf build build-* \
+        && bash deploy/build.sh -DROOMCAT_BUILD_TESTS=OFF -DROOMCAT_BUILD_BENCHMARKS=OFF \
+        && bash deploy/stage-runtime.sh build /out /tmp/base-packages.txt ;; \
+      staged) test -s staged/usr/local/share/roomcat/runtime-packages.txt && cp -a staged /out ;; \
+      *) echo "ROOMCAT_BINARIES must be source or staged, not $ROOMCAT_BINARIES" >&2; exit 1 ;; \
+    esac \
+ && echo "libraries from $(wc -l < /out/usr/local/share/roomcat/runtime-packages.txt) packages"
 
 FROM debian:bookworm-slim AS runtime
 ENV DEBIAN_FRONTEND=noninteractive
-COPY --from=build /out/runtime-packages.txt /tmp/runtime-packages.txt
-RUN apt-get update -q \
- && xargs -a /tmp/runtime-packages.txt apt-get install -y -q --no-install-recommends \
- && apt-get install -y -q --no-install-recommends ca-certificates \
- && rm -rf /var/lib/apt/lists/* /tmp/runtime-packages.txt
-COPY --from=build /out/usr/local/bin/ /usr/local/bin/
 RUN groupadd --system --gid 10001 roomcat \
  && useradd --system --uid 10001 --gid roomcat --home-dir /var/lib/roomcat \
       --shell /usr/sbin/nologin roomcat \
@@ -47,6 +59,10 @@ RUN groupadd --system --gid 10001 roomcat \
       'listen_address: "0.0.0.0:50051"' \
       'database_path: "/var/lib/roomcat/roomcat.db"' \
       > /etc/roomcat/roomcatd.conf
+# Last, so a new build only adds these layers: the binaries, the libraries
+# they load and where ldconfig finds them, the packages those came from.
+COPY --from=build /out/ /
+RUN ldconfig && roomcatd --print-config >/dev/null
 USER roomcat:roomcat
 WORKDIR /var/lib/roomcat
 VOLUME ["/var/lib/roomcat"]
