@@ -96,7 +96,7 @@ EOF
   : >"$root/etc/hostname"
   : >"$root/etc/machine-id"
   rm -rf "$root"/var/lib/apt/lists/* "$root"/var/cache/apt/*.bin "$root"/var/cache/apt/archives/*.deb \
-    "$root"/var/log/*.log "$root"/var/log/apt/* "$root"/tmp/* "$root"/root/.bash_history
+    "$root"/var/log/*.log "$root"/var/log/apt/* "$root"/tmp/*
 
   import() { # NAME: imports $root as NAME
     local changes=(--change 'CMD ["bash"]'
