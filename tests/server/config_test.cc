@@ -2,11 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <regex>
-#include <sstream>
-#include <utility>
-#include <vector>
+#include <string>
 
 #include "tests/testing/shared_data.h"
 #include "tests/testing/temp_dir.h"
@@ -160,63 +156,20 @@ TEST(ConfigTest, EveryLearningFieldReachesTheTrainer) {
   EXPECT_TRUE(td.Validate().ok()) << td.Validate().ToString();
 }
 
-// The `NAME.conf: |` block scalars of a Kubernetes ConfigMap, dedented.
-std::vector<std::pair<std::string, std::string>> ConfBlocks(const std::string& yaml) {
-  std::vector<std::pair<std::string, std::string>> out;
-  std::istringstream in(yaml);
-  const std::regex key(R"(^( *)([A-Za-z0-9_.-]+\.conf): \|\s*$)");
-  std::string line;
-  int key_indent = -1;
-  int body_indent = -1;
-  while (std::getline(in, line)) {
-    std::smatch m;
-    const auto first = line.find_first_not_of(' ');
-    const int indent = first == std::string::npos ? -1 : static_cast<int>(first);
-    if (key_indent >= 0 && (indent < 0 || indent > key_indent)) {
-      if (indent >= 0 && body_indent < 0) body_indent = indent;
-      out.back().second += (indent < 0 ? "" : line.substr(body_indent)) + "\n";
-      continue;
-    }
-    key_indent = -1;
-    if (std::regex_match(line, m, key)) {
-      key_indent = static_cast<int>(m[1].length());
-      body_indent = -1;
-      out.emplace_back(m[2], "");
-    }
-  }
-  return out;
-}
-
 // What deploy/ ships must be what roomcatd accepts: the example file and the
-// fleet's ConfigMap (a bad field there would crash-loop every pod).
+// fleet's two configs (deploy/k8s/*.conf, the ConfigMap of the Kubernetes
+// manifests and the configs of deploy/compose.yaml; a bad field there would
+// crash-loop every pod and container).
 TEST(ConfigTest, TheShippedConfigsParse) {
   const auto deploy = roomcat::testing::SourceDir() / "deploy";
   auto example = LoadServerOptions((deploy / "roomcatd.conf").string());
   EXPECT_TRUE(example.ok()) << example.status().ToString();
-
-  std::ifstream f(deploy / "k8s" / "configmap.yaml");
-  ASSERT_TRUE(f) << "cannot read deploy/k8s/configmap.yaml";
-  std::stringstream yaml;
-  yaml << f.rdbuf();
-  const auto blocks = ConfBlocks(yaml.str());
-  ASSERT_EQ(blocks.size(), 2u) << "expected registry.conf and replica.conf";
-  for (const auto& [name, text] : blocks) {
-    auto o = ParseServerOptions(text, "configmap.yaml:" + name);
-    EXPECT_TRUE(o.ok()) << name << ": " << o.status().ToString() << "\n" << text;
-    if (name == "replica.conf" && o.ok()) {
-      EXPECT_FALSE(o->upstream_address().empty()) << "a replica must follow the registry";
-    }
-  }
-}
-
-TEST(ConfigTest, ConfBlocksReadsEveryBlockAndNoMore) {
-  const auto blocks = ConfBlocks(
-      "data:\n  a.conf: |\n    x: 1\n\n    y {\n      z: 2\n    }\n  b.conf: |\n    w: 3\n"
-      "other: 4\n");
-  ASSERT_EQ(blocks.size(), 2u);
-  EXPECT_EQ(blocks[0].first, "a.conf");
-  EXPECT_EQ(blocks[0].second, "x: 1\n\ny {\n  z: 2\n}\n");
-  EXPECT_EQ(blocks[1].second, "w: 3\n");
+  auto registry = LoadServerOptions((deploy / "k8s" / "registry.conf").string());
+  ASSERT_TRUE(registry.ok()) << registry.status().ToString();
+  EXPECT_TRUE(registry->upstream_address().empty()) << "the registry follows no one";
+  auto replica = LoadServerOptions((deploy / "k8s" / "replica.conf").string());
+  ASSERT_TRUE(replica.ok()) << replica.status().ToString();
+  EXPECT_FALSE(replica->upstream_address().empty()) << "a replica must follow the registry";
 }
 
 TEST(ConfigTest, MissingFileIsNotFound) {
