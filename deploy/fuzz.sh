@@ -23,6 +23,10 @@ targets=("$@")
 build=${FUZZ_BUILD_DIR:-build-fuzz}
 jobs=${FUZZ_JOBS:-2}
 
+# What the build needs, and clang 14 with its runtimes (libFuzzer, ASan,
+# UBSan: libclang-rt-14-dev) unless CXX names another compiler.
+if [ -z "${CXX:-}" ]; then bash deploy/install-deps.sh clang-14 libclang-rt-14-dev
+else bash deploy/install-deps.sh; fi
 pick() { for c in "$@"; do command -v "$c" >/dev/null && { echo "$c"; return; }; done; }
 export CXX=${CXX:-$(pick clang++-14 clang++)}
 export CC=${CC:-$(pick clang-14 clang)}

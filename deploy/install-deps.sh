@@ -2,6 +2,9 @@
 # Installs exactly the Debian 12 packages roomcat needs to build, test and run.
 # Idempotent: packages already installed are left alone. Must run as root (or
 # with sudo available). Fails loudly, naming the package, if one is missing.
+# Extra arguments are more packages to install the same way (deploy/fuzz.sh,
+# deploy/sanitize.sh: clang and its sanitizer runtimes).
+#   deploy/install-deps.sh [PACKAGE...]
 set -euo pipefail
 
 PACKAGES=(
@@ -21,6 +24,8 @@ PACKAGES=(
   # the black-box suite (tests/blackbox): Python stubs generated from proto/
   python3-grpcio python3-protobuf
 )
+
+PACKAGES+=("$@")
 
 log() { echo "[install-deps] $*"; }
 

@@ -19,6 +19,13 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 mode=${1:-all}
+# What the build needs, and the sanitizer runtimes of the compiler: GCC's
+# (libasan8, libubsan1, libtsan2) by default, clang 14's
+# (libclang-rt-14-dev) when CXX is a clang.
+case "${CXX:-}" in
+  *clang*) bash deploy/install-deps.sh clang-14 libclang-rt-14-dev ;;
+  *) bash deploy/install-deps.sh libasan8 libubsan1 libtsan2 ;;
+esac
 jobs=${SANITIZE_JOBS:-2}
 read -r -a extra <<<"${SANITIZE_CMAKE_ARGS:-}"
 
