@@ -102,23 +102,27 @@ answer_in() { awk -v id="$room_id" '$1 == id { print $3 }' "$1"; }
 rc registry categorize "$room" >"$work/expected.txt" 2>/dev/null || true
 expected=$(answer_in "$work/expected.txt")
 [ -n "$expected" ] || fail "the registry gave no answer for $room_id"
-declare -A before
-started() { docker logs "$(cid "$1")" 2>&1 | grep -c ' started on dictionary' || true; }
-for r in replica1 replica2; do before[$r]=$(started "$r"); done
+# A follower of each replica's log (docker logs -f, bounded by timeout)
+# names the one that starts the session as soon as it logs it: a laser-only
+# session lasts about a second, polling would miss it.
+since=$(date +%s)
+watchers=()
+for r in replica1 replica2; do
+  # (The name is written by the group, not after the pipeline: that ends
+  # only when docker logs -f does.)
+  ( timeout 120 docker logs -f --since "$since" "$(cid "$r")" 2>&1 \
+      | { grep -m1 -q ' started on dictionary' && echo "$r" >>"$work/serving"; } ) &
+  watchers+=($!)
+done
 "$roomcat" --server "ipv4:$(port replica1),$(port replica2)" --deadline 600 --attempts 3 \
   categorize "$room" >"$work/failover.txt" 2>&1 &
 client=$!
 serving_replica=""
-session_started() {
-  local r
-  for r in replica1 replica2; do
-    if [ "$(started "$r")" -gt "${before[$r]}" ]; then serving_replica=$r; return 0; fi
-  done
-  return 1
-}
+session_started() { [ -s "$work/serving" ] && serving_replica=$(head -1 "$work/serving"); }
 wait_for 60 session_started || fail "neither replica started the session"
 other=replica2; [ "$serving_replica" = replica2 ] && other=replica1
 docker kill "$(cid "$serving_replica")" >/dev/null
+kill "${watchers[@]}" 2>/dev/null || true
 wait "$client" || { client=""; fail "the client did not recover from the killed $serving_replica: $(tail -3 "$work/failover.txt")"; }
 client=""
 answer=$(answer_in "$work/failover.txt")
