@@ -21,6 +21,9 @@ RUN dpkg-query -W -f='${Package}\n' > /base-packages.txt
 
 FROM debian:bookworm AS build
 ENV DEBIAN_FRONTEND=noninteractive
+# The classic builder keeps each build stage as an untagged image: this label
+# lets deploy/image-test.sh remove its own.
+LABEL org.roomcat.stage=build
 # Where the binaries come from:
 #   source (default) - compiled here, with the scripts a developer runs;
 #   staged           - already compiled: the build context is a folder that

@@ -78,9 +78,17 @@ docker run --rm debian:bookworm-slim dpkg-query -W -f='${Package}\n' >"$work/bas
 bash deploy/stage-runtime.sh "$build" "$context/staged" "$work/base-packages.txt"
 network_args=()
 [ -n "${ROOMCAT_DOCKER_NETWORK:-}" ] && network_args=(--network "$ROOMCAT_DOCKER_NETWORK")
+previous=$(docker image inspect -f '{{.Id}}' "$image" 2>/dev/null || true)
 docker build -q "${network_args[@]}" -f "$context/deploy/Dockerfile" \
   --build-arg ROOMCAT_BINARIES=staged -t "$image" "$context" >"$work/build.log" 2>&1 \
   || { cat "$work/build.log" >&2; fail "docker build"; }
+# The image this build replaced, with the layers only it used (its build
+# binaries and libraries): each run would otherwise leave about 600 MB behind.
+if [ -n "$previous" ] && [ "$previous" != "$(docker image inspect -f '{{.Id}}' "$image")" ]; then
+  docker rmi "$previous" >/dev/null 2>&1 || true
+fi
+# and the build stage's image (untagged, labelled in deploy/Dockerfile).
+docker image prune -f --filter label=org.roomcat.stage=build >/dev/null
 size_mb=$(docker image inspect -f '{{.Size}}' "$image" | awk '{ printf "%.0f", $1 / 1e6 }')
 log "   $image: $size_mb MB (built in $(secs "$t_build" "$(now)") s)"
 
