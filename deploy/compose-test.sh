@@ -8,8 +8,10 @@
 #   2. docker network disconnect of a replica while the registry retrains:
 #      it keeps serving the old version; after docker network connect it
 #      serves the new one (seconds measured);
-#   3. the registry stopped: the replicas keep serving; started again on its
-#      volume: every version is still there and the replicas follow it again.
+#   3. the registry stopped: the replicas keep serving; a replica started
+#      meanwhile serves nothing (NOT_SERVING) until the registry returns;
+#      started again on its volume: every version is still there and the
+#      replicas follow it again.
 # Needs the image (deploy/image-test.sh builds roomcat:0.1.0 from the host
 # build) and a build for the host CLI (BUILD_DIR overrides build/). Skips
 # (exit 0, saying why) where no Docker daemon answers. Removes the project's
@@ -41,6 +43,7 @@ client=""
 cleanup() {
   local rc=$?
   [ -n "$client" ] && kill "$client" 2>/dev/null || true
+  docker rm -f -v "$project-replica3" >/dev/null 2>&1 || true
   compose down -v --remove-orphans >/dev/null 2>&1 || true
   if [ "${COMPOSE_KEEP:-0}" = 1 ]; then log "kept $work"; else rm -rf "$work"; fi
   exit "$rc"
@@ -166,6 +169,16 @@ for r in replica1 replica2; do
   serving "$r" || fail "$r not SERVING with the registry down"
 done
 log "   registry down: both replicas answered a session and stay SERVING"
+# A replica started while the registry is down: it serves nothing until the
+# registry returns (liveness SERVING, readiness NOT_SERVING).
+ids[replica3]=$project-replica3
+docker run -d --name "${ids[replica3]}" --label org.roomcat.test=compose --network "$network" \
+  --user 10001:10001 --read-only --tmpfs /tmp --cap-drop ALL \
+  -v "$PWD/deploy/k8s/replica.conf:/etc/roomcat/replica.conf:ro" \
+  "$image" --config /etc/roomcat/replica.conf >/dev/null || fail "docker run replica3"
+wait_for 30 inside replica3 health >/dev/null || fail "replica3 not alive"
+inside replica3 health | grep -q '^categorizer *NOT_SERVING' || fail "replica3 SERVING with no upstream"
+log "   replica3 started with the registry down: alive, categorizer NOT_SERVING"
 compose start registry >/dev/null 2>&1
 wait_for 30 rc registry health >/dev/null || fail "registry did not come back"
 rc registry dict list | grep '^v' >"$work/versions.after"
@@ -175,5 +188,8 @@ rc registry dict activate "$v1" >/dev/null
 for r in replica1 replica2; do
   wait_for 90 has_sha "$r" "$sha1" || fail "$r did not follow the restarted registry"
 done
+wait_for 90 inside_has_sha replica3 "$sha1" || fail "replica3 did not follow the registry once it returned"
+inside replica3 health | grep -q '^categorizer *SERVING' || fail "replica3 not SERVING once the registry returned"
+log "   replica3 took the registry's versions once it returned: SERVING"
 log "   registry restarted on its volume: $(wc -l <"$work/versions.after") versions, nothing lost; both replicas followed its next activation"
-log "PASS: $kill_note; partition -> old version served, caught up ${catchup} s after the reconnection; registry down -> replicas serve, restart loses nothing"
+log "PASS: $kill_note; partition -> old version served, caught up ${catchup} s after the reconnection; registry down -> replicas serve, a new replica waits NOT_SERVING, restart loses nothing"
