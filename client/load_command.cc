@@ -1,16 +1,21 @@
 #include "client/load_command.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <limits>
 #include <mutex>
 #include <numbers>
+#include <optional>
 #include <random>
+#include <sstream>
 #include <thread>
 
 #include "client/parse_number.h"
@@ -26,16 +31,26 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 constexpr char kUsage[] =
-    "usage: roomcat [--server ADDR] [--deadline S] load [--sessions N] [--concurrency C]\n"
+    "usage: roomcat [--server ADDR] [--deadline S] load [--sessions N] [--concurrency C[,C2...]]\n"
     "           [--duration S] [--allow-remote] [--scans K]\n"
     "           [--dataset DIR [--room ID] [--max-rooms R] [--max-images M]]\n"
+    "           [--pace burst|realtime] [--image-every S] [--answer-within S]\n"
+    "           [--server-pid PID]\n"
     "  Streams rooms through C concurrent Session calls until N sessions are done\n"
     "  or S seconds have passed (defaults: N=100, C=4, S=60); prints throughput,\n"
     "  latency percentiles of the OK sessions and the errors by gRPC status.\n"
     "  Without --dataset it sends generated laser-only rooms of K scans (225);\n"
     "  --room ID sends only that dataset room. Every session carries --deadline\n"
     "  (none by default); goodput counts the sessions answered within it.\n"
-    "  Refuses a non-loopback --server unless --allow-remote.\n";
+    "  Refuses a non-loopback --server unless --allow-remote.\n"
+    "  --pace realtime: each session is a robot in real time (scans and odometry at\n"
+    "  their stamps after the start, image k at k * --image-every S (3), then end)\n"
+    "  and reports end -> final answer p50/p95/max and, per session, pass/fail of\n"
+    "  'answered within --answer-within S (2) of end'; every robot streams under its\n"
+    "  own robot id (ROBOT-rW). N defaults to C there (one visit per robot).\n"
+    "  --concurrency 1,2,4,8 runs one step per value and prints the most robots\n"
+    "  whose every answer came within the bound. --server-pid PID (a local\n"
+    "  roomcatd) adds the server's CPU seconds per room from /proc/PID/stat.\n";
 
 void SetStamp(double t, v1::Header* header) {
   const double sec = std::floor(t);
@@ -176,21 +191,46 @@ LoadReport RunLoad(RoomcatClient& client, const std::vector<v1::RecordedSession>
                    const LoadOptions& options) {
   LoadReport report;
   if (rooms.empty()) return report;
+  const bool realtime = options.pace == LoadPace::kRealtime;
+  std::vector<SessionSchedule> schedules;
+  if (realtime) {
+    for (const auto& room : rooms) schedules.push_back(RealtimeSchedule(room, options.image_every_s));
+    for (const auto& s : schedules) {
+      if (!s.due_s.empty()) report.max_visit_s = std::max(report.max_visit_s, s.due_s.back());
+    }
+  }
   std::atomic<int> next{0};
   std::mutex mutex;  // guards report
   const auto start = Clock::now();
   const auto stop_at = start + std::chrono::duration_cast<Clock::duration>(
                                    std::chrono::duration<double>(options.duration_s));
-  auto worker = [&] {
+  auto worker = [&](int w) {
     for (;;) {
       if (Clock::now() >= stop_at) return;
       const int i = next.fetch_add(1);
       if (i >= options.sessions) return;
-      const v1::RecordedSession& room = rooms[static_cast<std::size_t>(i) % rooms.size()];
+      const std::size_t r = static_cast<std::size_t>(i) % rooms.size();
+      const v1::RecordedSession& room = rooms[r];
       int sent = 0;
       const auto t0 = Clock::now();
-      Result<v1::Categorization> answer =
-          client.StreamSession(room, nullptr, [&sent](int done, int) { sent = done; });
+      Result<v1::Categorization> answer = v1::Categorization();
+      std::optional<ScheduledAnswer> paced;
+      if (realtime) {
+        SessionSchedule schedule = schedules[r];
+        auto* st = schedule.messages.front().mutable_start();
+        st->set_robot_id(st->robot_id() + "-r" + std::to_string(w));
+        if (!st->session_id().empty()) st->set_session_id(st->session_id() + "-" + std::to_string(i));
+        Result<ScheduledAnswer> a = client.StreamScheduled(schedule);
+        if (a.ok()) {
+          paced = std::move(*a);
+          answer = paced->final;
+          sent = static_cast<int>(schedule.messages.size());
+        } else {
+          answer = a.status();
+        }
+      } else {
+        answer = client.StreamSession(room, nullptr, [&sent](int done, int) { sent = done; });
+      }
       const double latency = std::chrono::duration<double>(Clock::now() - t0).count();
       std::lock_guard<std::mutex> lock(mutex);
       ++report.started;
@@ -198,21 +238,82 @@ LoadReport RunLoad(RoomcatClient& client, const std::vector<v1::RecordedSession>
         ++report.ok;
         report.ok_latency_s.push_back(latency);
         report.messages_sent += sent;
+        if (paced) {
+          const bool pass = paced->end_to_answer_s <= options.answer_within_s;
+          report.within_target += pass ? 1 : 0;
+          report.end_to_answer_s.push_back(paced->end_to_answer_s);
+          report.server_latency_s.push_back(paced->final.latency_ms() / 1000.0);
+          report.max_send_lag_s = std::max(report.max_send_lag_s, paced->max_send_lag_s);
+          // Progress: one line per session as it ends.
+          std::cerr << std::fixed << std::setprecision(3) << "  session " << report.started
+                    << " (robot " << w << ", " << room.start().session_id() << "): end->answer "
+                    << paced->end_to_answer_s << " s (server " << paced->final.latency_ms() / 1000.0
+                    << " s), " << paced->final.lmvgs() << " LMVGs, " << paced->final.images()
+                    << " images, " << paced->progress_updates << " progressive, "
+                    << (pass ? "PASS" : "FAIL") << "\n";
+        }
       } else {
         const StatusCode code = answer.status().code();
         ++report.errors[code];
         report.first_message.emplace(code, answer.status().message());
+        if (realtime) {
+          std::cerr << "  session " << report.started << " (robot " << w << "): "
+                    << answer.status().ToString() << " FAIL\n";
+        }
       }
     }
   };
   std::vector<std::thread> threads;
   threads.reserve(static_cast<std::size_t>(options.concurrency));
-  for (int t = 0; t < options.concurrency; ++t) threads.emplace_back(worker);
+  for (int t = 0; t < options.concurrency; ++t) threads.emplace_back(worker, t);
   for (auto& t : threads) t.join();
   report.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   std::sort(report.ok_latency_s.begin(), report.ok_latency_s.end());
+  std::sort(report.end_to_answer_s.begin(), report.end_to_answer_s.end());
+  std::sort(report.server_latency_s.begin(), report.server_latency_s.end());
   return report;
 }
+
+bool ParseConcurrencyList(const std::string& text, std::vector<int>* out) {
+  out->clear();
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', pos), text.size());
+    int value = 0;
+    if (!ParseNumber(text.substr(pos, comma - pos), &value)) return false;
+    out->push_back(value);
+    pos = comma + 1;
+  }
+  return !out->empty();
+}
+
+double ProcessCpuSeconds(int pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat;
+  if (!std::getline(in, stat)) return -1;
+  // Fields after the parenthesised command name (which may hold spaces):
+  // state is field 3, utime 14, stime 15.
+  const auto close = stat.rfind(')');
+  if (close == std::string::npos) return -1;
+  std::istringstream rest(stat.substr(close + 2));
+  std::string field;
+  unsigned long long utime = 0, stime = 0;
+  for (int f = 3; f <= 15 && rest >> field; ++f) {
+    if (f == 14) utime = std::stoull(field);
+    if (f == 15) stime = std::stoull(field);
+  }
+  const long ticks = sysconf(_SC_CLK_TCK);
+  return ticks > 0 ? static_cast<double>(utime + stime) / static_cast<double>(ticks) : -1;
+}
+
+namespace {
+std::string LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string a, b, c;
+  in >> a >> b >> c;
+  return a.empty() ? "?" : a + " " + b + " " + c;
+}
+}  // namespace
 
 void PrintLoadReport(const LoadReport& r, const LoadOptions& options, std::ostream& out) {
   out << std::fixed << std::setprecision(3);
@@ -234,6 +335,18 @@ void PrintLoadReport(const LoadReport& r, const LoadOptions& options, std::ostre
         << Quantile(r.ok_latency_s, 0.95) << " s, p99 " << Quantile(r.ok_latency_s, 0.99)
         << " s, max " << r.ok_latency_s.back() << " s\n";
   }
+  if (options.pace == LoadPace::kRealtime && !r.end_to_answer_s.empty()) {
+    out << "end->answer  p50 " << Quantile(r.end_to_answer_s, 0.50) << " s, p95 "
+        << Quantile(r.end_to_answer_s, 0.95) << " s, max " << r.end_to_answer_s.back()
+        << " s (client: end sent -> final read; server's own p50 "
+        << Quantile(r.server_latency_s, 0.50) << " s, max " << r.server_latency_s.back() << " s)\n";
+  }
+  if (options.pace == LoadPace::kRealtime) {
+    out << "within " << options.answer_within_s << " s " << r.within_target << " of "
+        << r.started << " sessions answered within " << options.answer_within_s
+        << " s of end (failed sessions count as misses); visit up to " << r.max_visit_s
+        << " s, client behind schedule by at most " << r.max_send_lag_s << " s\n";
+  }
   if (r.errors.empty()) {
     out << "errors       none\n";
   } else {
@@ -250,6 +363,9 @@ int RunLoadCommand(const ClientOptions& client_options, const std::vector<std::s
   std::string dataset_dir, only_room;
   int max_rooms = 12;
   int max_images = 4;
+  std::vector<int> steps;  // --concurrency C or C1,C2,...
+  bool sessions_given = false;
+  int server_pid = 0;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&](auto* out) {
@@ -258,8 +374,20 @@ int RunLoadCommand(const ClientOptions& client_options, const std::vector<std::s
     bool good = true;
     if (a == "--sessions") {
       good = value(&options.sessions);
-    } else if (a == "--concurrency") {
-      good = value(&options.concurrency);
+      sessions_given = true;
+    } else if (a == "--concurrency" && i + 1 < args.size()) {
+      good = ParseConcurrencyList(args[++i], &steps);
+    } else if (a == "--pace" && i + 1 < args.size()) {
+      const std::string& p = args[++i];
+      good = p == "burst" || p == "realtime";
+      options.pace = p == "realtime" ? LoadPace::kRealtime : LoadPace::kBurst;
+    } else if (a == "--image-every") {
+      good = value(&options.image_every_s) && options.image_every_s > 0 &&
+             options.image_every_s <= 3600;
+    } else if (a == "--answer-within") {
+      good = value(&options.answer_within_s) && options.answer_within_s > 0;
+    } else if (a == "--server-pid") {
+      good = value(&server_pid) && server_pid > 0;
     } else if (a == "--duration") {
       good = value(&options.duration_s);
     } else if (a == "--scans") {
@@ -285,10 +413,20 @@ int RunLoadCommand(const ClientOptions& client_options, const std::vector<std::s
       return kExitUsage;
     }
   }
-  for (const Status& s : {options.Validate(), generated.Validate()}) {
-    if (!s.ok()) {
-      std::cerr << "roomcat load: " << s.message() << "\n";
-      return kExitUsage;
+  if (steps.empty()) steps.push_back(options.concurrency);
+  if (steps.size() > 1 && options.pace != LoadPace::kRealtime) {
+    std::cerr << "roomcat load: a list of concurrencies needs --pace realtime\n";
+    return kExitUsage;
+  }
+  for (int c : steps) {
+    LoadOptions step = options;
+    step.concurrency = c;
+    if (!sessions_given && options.pace == LoadPace::kRealtime) step.sessions = c;
+    for (const Status& s : {step.Validate(), generated.Validate()}) {
+      if (!s.ok()) {
+        std::cerr << "roomcat load: " << s.message() << "\n";
+        return kExitUsage;
+      }
     }
   }
   if (!options.allow_remote && !IsLoopbackAddress(client_options.address)) {
@@ -345,9 +483,62 @@ int RunLoadCommand(const ClientOptions& client_options, const std::vector<std::s
             << (dataset_dir.empty() ? "generated" : "dataset") << " rooms, "
             << rooms.front().scans_size() << " scans / " << rooms.front().images_size()
             << " images in the first\n";
-  const LoadReport report = RunLoad(**client, rooms, options);
-  PrintLoadReport(report, options, std::cout);
-  return report.ok > 0 ? kExitOk : kExitFailed;
+  struct StepRow {
+    int concurrency, ok, started, within;
+    double p50, p95, max, cpu_per_room;
+    std::string load_before, load_after;
+  };
+  std::vector<StepRow> rows;
+  bool any_ok = false;
+  for (int c : steps) {
+    LoadOptions step = options;
+    step.concurrency = c;
+    if (!sessions_given && options.pace == LoadPace::kRealtime) step.sessions = c;
+    const std::string load_before = LoadAverage();
+    if (options.pace == LoadPace::kRealtime) {
+      std::cout << "step         " << c << (c == 1 ? " robot" : " robots") << " in real time, " << step.sessions
+                << " sessions, image every " << options.image_every_s << " s, load average "
+                << load_before << "\n" << std::flush;
+    }
+    const double cpu0 = server_pid > 0 ? ProcessCpuSeconds(server_pid) : -1;
+    const LoadReport report = RunLoad(**client, rooms, step);
+    const double cpu1 = server_pid > 0 ? ProcessCpuSeconds(server_pid) : -1;
+    PrintLoadReport(report, step, std::cout);
+    double cpu_per_room = -1;
+    if (server_pid > 0) {
+      if (cpu0 < 0 || cpu1 < 0) {
+        std::cout << "server cpu   unreadable (/proc/" << server_pid << "/stat)\n";
+      } else if (report.ok > 0) {
+        cpu_per_room = (cpu1 - cpu0) / report.ok;
+        std::cout << "server cpu   " << cpu1 - cpu0 << " s for " << report.ok
+                  << " sessions = " << cpu_per_room
+                  << " CPU s per room (utime+stime of pid " << server_pid
+                  << " over the step, everything it did)\n";
+      }
+    }
+    const std::string load_after = LoadAverage();
+    std::cout << "load average " << load_before << " -> " << load_after << "\n" << std::flush;
+    any_ok = any_ok || report.ok > 0;
+    const auto& e = report.end_to_answer_s;
+    rows.push_back({c, report.ok, report.started, report.within_target,
+                    Quantile(e, 0.5), Quantile(e, 0.95), e.empty() ? 0.0 : e.back(), cpu_per_room,
+                    load_before, load_after});
+  }
+  if (options.pace == LoadPace::kRealtime && rows.size() > 1) {
+    std::cout << "\nrobots  ok/started  within  p50 s   p95 s   max s   cpu s/room  load before -> after\n";
+    int best = 0;
+    for (const StepRow& r : rows) {
+      std::cout << std::setw(6) << r.concurrency << "  " << std::setw(4) << r.ok << "/"
+                << std::setw(4) << r.started << "  " << std::setw(6) << r.within << "  "
+                << std::setw(6) << r.p50 << "  " << std::setw(6) << r.p95 << "  " << std::setw(6)
+                << r.max << "  " << std::setw(10) << r.cpu_per_room << "  " << r.load_before
+                << " -> " << r.load_after << "\n";
+      if (r.started > 0 && r.within == r.started) best = std::max(best, r.concurrency);
+    }
+    std::cout << "sustained    " << best << " robots in real time with every answer within "
+              << options.answer_within_s << " s of end (0 = none of the steps)\n";
+  }
+  return any_ok ? kExitOk : kExitFailed;
 }
 
 }  // namespace roomcat::client

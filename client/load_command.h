@@ -19,11 +19,19 @@
 
 namespace roomcat::client {
 
+enum class LoadPace {
+  kBurst,     // every message as fast as the socket allows (the default)
+  kRealtime,  // scans/odometry at their stamps, an image every image_every_s
+};
+
 struct LoadOptions {
   int sessions = 100;        // stop after this many sessions (1..kMaxLoadSessions)
   int concurrency = 4;       // concurrent Session streams (1..kMaxLoadConcurrency)
   double duration_s = 60.0;  // stop starting sessions after this long (0 < S <= 3600)
   bool allow_remote = false;  // permit a non-loopback --server
+  LoadPace pace = LoadPace::kBurst;
+  double image_every_s = 3.0;  // realtime: one image every S seconds (> 0)
+  double answer_within_s = 2.0;  // realtime: a session passes if end→answer <= this
 
   Status Validate() const;
 };
@@ -64,7 +72,22 @@ struct LoadReport {
   std::map<StatusCode, int> errors;                  // by status
   std::map<StatusCode, std::string> first_message;   // one example per status
   int64_t messages_sent = 0;                         // by OK sessions
+  // Realtime pace only: per OK session, `end` → final answer (client side,
+  // sorted), the server's own latency_ms / 1000 (sorted), and how many
+  // answered within LoadOptions::answer_within_s.
+  std::vector<double> end_to_answer_s;
+  std::vector<double> server_latency_s;
+  int within_target = 0;
+  double max_send_lag_s = 0;   // the client's worst lateness against the schedule
+  double max_visit_s = 0;      // the longest schedule (start → end)
 };
+
+// "1,2,4,8" → {1, 2, 4, 8}; false on anything else.
+bool ParseConcurrencyList(const std::string& text, std::vector<int>* out);
+
+// utime + stime of a process from /proc/PID/stat, in seconds; < 0 when
+// unreadable.
+double ProcessCpuSeconds(int pid);
 
 // Runs the load against `client` with the given rooms (cycled). Every
 // session carries the client's per-call deadline.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -259,30 +260,34 @@ Status RoomcatClient::WatchDictionaries(
 
 namespace {
 
-// A recorded session as stream messages: start, scans and odometry merged by
-// stamp, images in chunks, end.
-std::vector<v1::SessionRequest> SessionMessages(const v1::RecordedSession& session,
-                                                uint32_t image_chunk_bytes) {
-  std::vector<v1::SessionRequest> out;
-  v1::SessionRequest start;
-  *start.mutable_start() = session.start();
-  out.push_back(std::move(start));
-  auto stamp = [](const v1::Header& h) { return h.stamp().sec() + 1e-9 * h.stamp().nanosec(); };
+double StampOf(const v1::Header& h) { return h.stamp().sec() + 1e-9 * h.stamp().nanosec(); }
+
+// Scans and odometry merged by stamp (odometry first at a tie), with their
+// stamps.
+void SensorMessages(const v1::RecordedSession& session, std::vector<v1::SessionRequest>* out,
+                    std::vector<double>* stamps) {
   int s = 0, o = 0;
   while (s < session.scans_size() || o < session.odometry_size()) {
     const bool take_odom =
         o < session.odometry_size() &&
         (s >= session.scans_size() ||
-         stamp(session.odometry(o).header()) <= stamp(session.scans(s).header()));
+         StampOf(session.odometry(o).header()) <= StampOf(session.scans(s).header()));
     v1::SessionRequest r;
     if (take_odom) {
+      stamps->push_back(StampOf(session.odometry(o).header()));
       *r.mutable_odometry() = session.odometry(o++);
     } else {
+      stamps->push_back(StampOf(session.scans(s).header()));
       *r.mutable_scan() = session.scans(s++);
     }
-    out.push_back(std::move(r));
+    out->push_back(std::move(r));
   }
-  for (int i = 0; i < session.images_size(); ++i) {
+}
+
+// Image i's chunks.
+void ImageMessages(const v1::RecordedSession& session, int i, uint32_t image_chunk_bytes,
+                   std::vector<v1::SessionRequest>* out) {
+  {
     v1::Image meta = session.images(i);
     std::string bytes =
         meta.has_raw() ? std::move(*meta.mutable_raw()->mutable_data())
@@ -302,16 +307,76 @@ std::vector<v1::SessionRequest> SessionMessages(const v1::RecordedSession& sessi
       c->set_data(bytes.substr(offset, n));
       offset += n;
       c->set_last(offset >= bytes.size());
-      out.push_back(std::move(r));
+      out->push_back(std::move(r));
     } while (offset < bytes.size());
   }
+}
+
+v1::SessionRequest StartMessage(const v1::RecordedSession& session) {
+  v1::SessionRequest start;
+  *start.mutable_start() = session.start();
+  return start;
+}
+
+v1::SessionRequest EndMessage() {
   v1::SessionRequest end;
   end.mutable_end();
-  out.push_back(std::move(end));
+  return end;
+}
+
+// A recorded session as stream messages: start, scans and odometry merged by
+// stamp, images in chunks, end.
+std::vector<v1::SessionRequest> SessionMessages(const v1::RecordedSession& session,
+                                                uint32_t image_chunk_bytes) {
+  std::vector<v1::SessionRequest> out;
+  out.push_back(StartMessage(session));
+  std::vector<double> stamps;
+  SensorMessages(session, &out, &stamps);
+  for (int i = 0; i < session.images_size(); ++i) {
+    ImageMessages(session, i, image_chunk_bytes, &out);
+  }
+  out.push_back(EndMessage());
   return out;
 }
 
 }  // namespace
+
+SessionSchedule BurstSchedule(const v1::RecordedSession& session, uint32_t image_chunk_bytes) {
+  SessionSchedule s;
+  s.messages = SessionMessages(session, image_chunk_bytes);
+  s.due_s.assign(s.messages.size(), 0.0);
+  return s;
+}
+
+SessionSchedule RealtimeSchedule(const v1::RecordedSession& session, double image_every_s,
+                                 uint32_t image_chunk_bytes) {
+  SessionSchedule out;
+  out.messages.push_back(StartMessage(session));
+  out.due_s.push_back(0.0);
+  std::vector<v1::SessionRequest> sensor;
+  std::vector<double> stamps;
+  SensorMessages(session, &sensor, &stamps);
+  const double t0 = stamps.empty() ? 0.0 : stamps.front();
+  double last = 0.0;
+  std::size_t k = 0;
+  for (int i = 0; i <= session.images_size(); ++i) {
+    // The sensor messages due before image i (all of them after the last).
+    const double image_due =
+        i < session.images_size() ? i * image_every_s : std::numeric_limits<double>::infinity();
+    for (; k < sensor.size() && stamps[k] - t0 <= image_due; ++k) {
+      last = std::max(last, stamps[k] - t0);
+      out.messages.push_back(std::move(sensor[k]));
+      out.due_s.push_back(last);
+    }
+    if (i == session.images_size()) break;
+    ImageMessages(session, i, image_chunk_bytes, &out.messages);
+    last = std::max(last, image_due);
+    out.due_s.resize(out.messages.size(), last);
+  }
+  out.messages.push_back(EndMessage());
+  out.due_s.push_back(last);
+  return out;
+}
 
 Result<v1::Categorization> RoomcatClient::StreamSession(
     const v1::RecordedSession& session,
@@ -359,6 +424,53 @@ Result<v1::Categorization> RoomcatClient::StreamSessionOnce(
   if (!st.ok()) return CallError(st, "Session");
   if (!final_answer) return InternalError("the session ended without a final answer");
   return *final_answer;
+}
+
+Result<ScheduledAnswer> RoomcatClient::StreamScheduled(
+    const SessionSchedule& schedule,
+    const std::function<void(const v1::SessionUpdate&)>& on_update) {
+  using Clock = std::chrono::steady_clock;
+  if (schedule.messages.size() != schedule.due_s.size()) {
+    return InvalidArgumentError("schedule: one due time per message");
+  }
+  auto ctx = NewContext(/*long_call=*/true);
+  auto stream = stub_->Session(ctx.get());
+  ScheduledAnswer result;
+  std::optional<v1::Categorization> final_answer;
+  Clock::time_point final_at{};
+  std::thread reader([&] {
+    v1::SessionUpdate u;
+    while (stream->Read(&u)) {
+      if (u.has_final()) {
+        final_at = Clock::now();
+        final_answer = u.final();
+      } else if (u.has_progress()) {
+        ++result.progress_updates;
+      }
+      if (on_update) on_update(u);
+    }
+  });
+  const auto t0 = Clock::now();
+  Clock::time_point end_at{};
+  for (std::size_t i = 0; i < schedule.messages.size(); ++i) {
+    const auto due = t0 + std::chrono::duration_cast<Clock::duration>(
+                              std::chrono::duration<double>(schedule.due_s[i]));
+    std::this_thread::sleep_until(due);
+    const auto now = Clock::now();
+    result.max_send_lag_s =
+        std::max(result.max_send_lag_s, std::chrono::duration<double>(now - due).count());
+    if (schedule.messages[i].has_end()) end_at = now;
+    if (!stream->Write(schedule.messages[i])) break;  // the server ended the call
+  }
+  stream->WritesDone();
+  reader.join();
+  const grpc::Status st = stream->Finish();
+  if (!st.ok()) return CallError(st, "Session");
+  if (!final_answer) return InternalError("the session ended without a final answer");
+  result.final = std::move(*final_answer);
+  result.end_sent_s = std::chrono::duration<double>(end_at - t0).count();
+  result.end_to_answer_s = std::chrono::duration<double>(final_at - end_at).count();
+  return result;
 }
 
 Result<v1::UploadSessionResponse> RoomcatClient::UploadSession(

@@ -55,6 +55,37 @@ struct HealthReport {
   std::string info_error;
 };
 
+// A session's messages and when each is due, in seconds after `start` is
+// sent (burst: all 0). Computed as data, so the pacing can be tested
+// without a clock.
+struct SessionSchedule {
+  std::vector<v1::SessionRequest> messages;
+  std::vector<double> due_s;  // same length as messages, non-decreasing
+};
+
+// The messages as StreamSession sends them, all due at once: start, scans
+// and odometry merged by stamp, images in chunks, end.
+SessionSchedule BurstSchedule(const v1::RecordedSession& session,
+                              uint32_t image_chunk_bytes = 64 << 10);
+
+// A robot in real time: start at 0; each scan and odometry at its stamp
+// minus the session's first sensor stamp; image k (all its chunks) at
+// k * image_every_s; merged by due time (sensor messages first at a tie);
+// `end` at the later of the last sensor stamp and the last image. So with
+// more images than fit in the recorded visit at that rate, the robot stays
+// until its last photo.
+SessionSchedule RealtimeSchedule(const v1::RecordedSession& session, double image_every_s,
+                                 uint32_t image_chunk_bytes = 64 << 10);
+
+// What a scheduled session measured, from the client's side.
+struct ScheduledAnswer {
+  v1::Categorization final;
+  double end_to_answer_s = 0;  // `end` handed to gRPC → final answer read
+  double end_sent_s = 0;       // `end` sent, seconds after `start`
+  double max_send_lag_s = 0;   // how far the client fell behind the schedule
+  int progress_updates = 0;    // progressive answers before the final
+};
+
 class RoomcatClient {
  public:
   static Result<std::unique_ptr<RoomcatClient>> Connect(const ClientOptions& options);
@@ -98,6 +129,12 @@ class RoomcatClient {
       const v1::RecordedSession& session,
       const std::function<void(const v1::SessionUpdate&)>& on_update = nullptr,
       const std::function<void(int, int)>& on_sent = nullptr, uint32_t image_chunk_bytes = 64 << 10);
+  // Streams the messages of `schedule`, each no earlier than its due time
+  // after `start` (sleeping in between), and times the final answer from
+  // `end`. One attempt (no retry); the deadline is the long-call one.
+  Result<ScheduledAnswer> StreamScheduled(
+      const SessionSchedule& schedule,
+      const std::function<void(const v1::SessionUpdate&)>& on_update = nullptr);
   // The one-shot RPC.
   Result<v1::Categorization> Categorize(const v1::RecordedSession& session);
   // Uploads a labelled session (start.category set) for training.
