@@ -496,8 +496,8 @@ int RunLoadCommand(const ClientOptions& client_options, const std::vector<std::s
     if (!sessions_given && options.pace == LoadPace::kRealtime) step.sessions = c;
     const std::string load_before = LoadAverage();
     if (options.pace == LoadPace::kRealtime) {
-      std::cout << "step         " << c << (c == 1 ? " robot" : " robots") << " in real time, " << step.sessions
-                << " sessions, image every " << options.image_every_s << " s, load average "
+      std::cout << "step         " << c << (c == 1 ? " robot" : " robots") << " in real time, "
+                << step.sessions << " sessions, image every " << options.image_every_s << " s, load average "
                 << load_before << "\n" << std::flush;
     }
     const double cpu0 = server_pid > 0 ? ProcessCpuSeconds(server_pid) : -1;

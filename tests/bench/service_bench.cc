@@ -6,9 +6,17 @@
 // cost grows with its size (see the matching section).
 //
 //   build/tests/bench/roomcat_service_bench --benchmark_min_time=1
+//
+// BM_PacedSession streams the same rooms in real time (issue 29): scans and
+// odometry at their stamps, the 20 images spread over the 22.5 s visit, and
+// reports the time from `end` to the final answer as counters; it takes
+// about 23 s per iteration:
+//
+//   build/tests/bench/roomcat_service_bench --benchmark_filter=Paced
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <string>
 #include <thread>
@@ -118,6 +126,53 @@ void BM_Session(benchmark::State& state) {
   if (state.thread_index() == 0) state.counters["train_s"] = world.train_s;
 }
 BENCHMARK(BM_Session)->Unit(benchmark::kMillisecond)->UseRealTime()->Threads(1)->Threads(2)->Threads(4);
+
+// A robot in real time: each iteration is one visit paced by the recorded
+// stamps (22.5 s for a 225-scan tour at 10 Hz), the 20 images one every
+// 1.125 s so they fit the visit; the figures are end→answer (client side)
+// and the share of sessions answered within 2 s of `end`. Wall time per
+// iteration is the visit, not the work: read the counters.
+void BM_PacedSession(benchmark::State& state) {
+  World& world = TheWorld();
+  client::RoomcatClient c(world.server->InProcessChannel(), {.deadline_s = 600});
+  constexpr double kImageEveryS = 22.5 / kImagesPerRoom;
+  std::size_t next = static_cast<std::size_t>(state.thread_index());
+  int64_t sessions = 0, within = 0;
+  double sum_s = 0, max_s = 0, server_sum_s = 0, lag_s = 0;
+  for (auto _ : state) {
+    v1::RecordedSession room = world.rooms[next % world.rooms.size()];
+    room.mutable_start()->set_robot_id("paced-" + std::to_string(state.thread_index()));
+    room.mutable_start()->set_session_id("p-" + std::to_string(state.thread_index()) + "-" +
+                                         std::to_string(sessions));
+    next += static_cast<std::size_t>(state.threads());
+    const client::SessionSchedule schedule = client::RealtimeSchedule(room, kImageEveryS);
+    auto answer = c.StreamScheduled(schedule);
+    if (!answer.ok()) {
+      state.SkipWithError(answer.status().ToString().c_str());
+      return;
+    }
+    ++sessions;
+    sum_s += answer->end_to_answer_s;
+    max_s = std::max(max_s, answer->end_to_answer_s);
+    server_sum_s += answer->final.latency_ms() / 1000.0;
+    lag_s = std::max(lag_s, answer->max_send_lag_s);
+    within += answer->end_to_answer_s <= 2.0 ? 1 : 0;
+  }
+  const double n = static_cast<double>(std::max<int64_t>(sessions, 1));
+  state.counters["end_to_answer_s"] = benchmark::Counter(sum_s / n, benchmark::Counter::kAvgThreads);
+  state.counters["end_to_answer_max_s"] = benchmark::Counter(max_s, benchmark::Counter::kAvgThreads);
+  state.counters["server_latency_s"] =
+      benchmark::Counter(server_sum_s / n, benchmark::Counter::kAvgThreads);
+  state.counters["within_2s"] =
+      benchmark::Counter(static_cast<double>(within) / n, benchmark::Counter::kAvgThreads);
+  state.counters["send_lag_max_s"] = benchmark::Counter(lag_s, benchmark::Counter::kAvgThreads);
+}
+BENCHMARK(BM_PacedSession)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(2)
+    ->Threads(1)
+    ->Threads(4);
 
 // Server memory per open session: N sessions that have sent their start and
 // a whole 225-scan tour but not `end`, RSS before and while open (images
