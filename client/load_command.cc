@@ -47,7 +47,8 @@ constexpr char kUsage[] =
     "  their stamps after the start, image k at k * --image-every S (3), then end)\n"
     "  and reports end -> final answer p50/p95/max and, per session, pass/fail of\n"
     "  'answered within --answer-within S (2) of end'; every robot streams under its\n"
-    "  own robot id (ROBOT-rW). N defaults to C there (one visit per robot).\n"
+    "  own robot id (ROBOT-rW). N defaults to C there (one visit per robot), S to\n"
+    "  3600.\n"
     "  --concurrency 1,2,4,8 runs one step per value and prints the most robots\n"
     "  whose every answer came within the bound. --server-pid PID (a local\n"
     "  roomcatd) adds the server's CPU seconds per room from /proc/PID/stat.\n";
@@ -364,7 +365,7 @@ int RunLoadCommand(const ClientOptions& client_options, const std::vector<std::s
   int max_rooms = 12;
   int max_images = 4;
   std::vector<int> steps;  // --concurrency C or C1,C2,...
-  bool sessions_given = false;
+  bool sessions_given = false, duration_given = false;
   int server_pid = 0;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -390,6 +391,7 @@ int RunLoadCommand(const ClientOptions& client_options, const std::vector<std::s
       good = value(&server_pid) && server_pid > 0;
     } else if (a == "--duration") {
       good = value(&options.duration_s);
+      duration_given = true;
     } else if (a == "--scans") {
       good = value(&generated.scans);
     } else if (a == "--max-rooms") {
@@ -414,6 +416,11 @@ int RunLoadCommand(const ClientOptions& client_options, const std::vector<std::s
     }
   }
   if (steps.empty()) steps.push_back(options.concurrency);
+  // A real-time visit lasts a minute or more: there --duration bounds only
+  // what the user asks it to.
+  if (!duration_given && options.pace == LoadPace::kRealtime) {
+    options.duration_s = kMaxLoadDurationS;
+  }
   if (steps.size() > 1 && options.pace != LoadPace::kRealtime) {
     std::cerr << "roomcat load: a list of concurrencies needs --pace realtime\n";
     return kExitUsage;
