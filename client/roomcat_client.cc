@@ -287,29 +287,27 @@ void SensorMessages(const v1::RecordedSession& session, std::vector<v1::SessionR
 // Image i's chunks.
 void ImageMessages(const v1::RecordedSession& session, int i, uint32_t image_chunk_bytes,
                    std::vector<v1::SessionRequest>* out) {
-  {
-    v1::Image meta = session.images(i);
-    std::string bytes =
-        meta.has_raw() ? std::move(*meta.mutable_raw()->mutable_data())
-                       : std::move(*meta.mutable_encoded()->mutable_data());
-    if (meta.has_raw()) meta.mutable_raw()->clear_data(); else meta.mutable_encoded()->clear_data();
-    std::size_t offset = 0;
-    do {
-      v1::SessionRequest r;
-      auto* c = r.mutable_image_chunk();
-      c->set_image_id("img" + std::to_string(i));
-      c->set_offset(offset);
-      if (offset == 0) {
-        *c->mutable_metadata() = meta;
-        c->set_total_bytes(bytes.size());
-      }
-      const std::size_t n = std::min<std::size_t>(image_chunk_bytes, bytes.size() - offset);
-      c->set_data(bytes.substr(offset, n));
-      offset += n;
-      c->set_last(offset >= bytes.size());
-      out->push_back(std::move(r));
-    } while (offset < bytes.size());
-  }
+  v1::Image meta = session.images(i);
+  std::string bytes =
+      meta.has_raw() ? std::move(*meta.mutable_raw()->mutable_data())
+                     : std::move(*meta.mutable_encoded()->mutable_data());
+  if (meta.has_raw()) meta.mutable_raw()->clear_data(); else meta.mutable_encoded()->clear_data();
+  std::size_t offset = 0;
+  do {
+    v1::SessionRequest r;
+    auto* c = r.mutable_image_chunk();
+    c->set_image_id("img" + std::to_string(i));
+    c->set_offset(offset);
+    if (offset == 0) {
+      *c->mutable_metadata() = meta;
+      c->set_total_bytes(bytes.size());
+    }
+    const std::size_t n = std::min<std::size_t>(image_chunk_bytes, bytes.size() - offset);
+    c->set_data(bytes.substr(offset, n));
+    offset += n;
+    c->set_last(offset >= bytes.size());
+    out->push_back(std::move(r));
+  } while (offset < bytes.size());
 }
 
 v1::SessionRequest StartMessage(const v1::RecordedSession& session) {

@@ -8,9 +8,9 @@
 //   build/tests/bench/roomcat_service_bench --benchmark_min_time=1
 //
 // BM_PacedSession streams the same rooms in real time (issue 29): scans and
-// odometry at their stamps, the 20 images spread over the 22.5 s visit, and
-// reports the time from `end` to the final answer as counters; it takes
-// about 23 s per iteration:
+// odometry at their stamps, the 20 images one every 1.125 s, and reports
+// the time from `end` to the final answer as counters; an iteration lasts
+// the room's visit (22.5 s per 225-scan tour, rooms have 1-3 tours):
 //
 //   build/tests/bench/roomcat_service_bench --benchmark_filter=Paced
 
@@ -128,8 +128,8 @@ void BM_Session(benchmark::State& state) {
 BENCHMARK(BM_Session)->Unit(benchmark::kMillisecond)->UseRealTime()->Threads(1)->Threads(2)->Threads(4);
 
 // A robot in real time: each iteration is one visit paced by the recorded
-// stamps (22.5 s for a 225-scan tour at 10 Hz), the 20 images one every
-// 1.125 s so they fit the visit; the figures are end→answer (client side)
+// stamps (22.5 s per 225-scan tour at 10 Hz), the 20 images one every
+// 1.125 s (they fit a one-tour visit); the figures are end→answer (client side)
 // and the share of sessions answered within 2 s of `end`. Wall time per
 // iteration is the visit, not the work: read the counters.
 void BM_PacedSession(benchmark::State& state) {
