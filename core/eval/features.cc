@@ -228,7 +228,10 @@ std::string LaserFeatureOptions::Describe() const {
   std::ostringstream s;
   s.precision(17);
   // v2: tours end where the robot's path does (laser::TourCutter).
-  s << "laser-v2 scans_per_map=" << pipeline.local_map.scans_per_map
+  // v3: layer 1 bridges lost beams and resamples other lasers (docs/spec.md
+  // §4.1, §4.2); its options are part of the key.
+  const laser::Layer1Options& l1 = vocabulary.layer1;
+  s << "laser-v3 scans_per_map=" << pipeline.local_map.scans_per_map
     << " path_break_gap_s=" << pipeline.path_break_gap_s
     << " node_keep_fraction=" << pipeline.lmvg.node_keep_fraction
     << " min_tour_scans=" << pipeline.min_tour_scans
@@ -236,7 +239,12 @@ std::string LaserFeatureOptions::Describe() const {
     << " layer2=" << vocabulary.layer2_types
     << " layer3=" << vocabulary.layer3_types
     << " layer3_stride=" << vocabulary.layer3_stride
-    << " stride=" << vocabulary_scan_stride;
+    << " stride=" << vocabulary_scan_stride << " l1_jump=" << l1.chain_break_jump
+    << " l1_fragment=" << l1.fragment_length << " l1_support=" << l1.fit_support
+    << " l1_min_points=" << l1.min_points_per_fragment << " l1_bins=" << l1.orientation_bins
+    << " l1_gap=" << l1.max_gap_beams << " l1_resample=" << l1.resample
+    << " l1_beams=" << l1.canonical_beams << " l1_step=" << l1.canonical_angle_increment
+    << " l1_range=" << l1.canonical_range_max;
   return s.str();
 }
 
