@@ -56,7 +56,8 @@ constexpr char kUsage[] =
     "  report.md (Msr / Acc / Std of laser, vision and fused, through the wire\n"
     "  and in process) and predictions.tsv to --out. --fold F runs fold F only.\n"
     "  --incremental B (paper §5.2, through the service): the fold's training\n"
-    "  flats split into B batches; the first is uploaded and retrained from\n"
+    "  flats split into B seeded batches (the first holds every category); the\n"
+    "  first is uploaded and retrained from\n"
     "  scratch, each next one uploaded and retrained incrementally, the held-out\n"
     "  rooms categorized after each version, and a from-scratch retrain on all\n"
     "  B batches beside them (report.md, incremental.tsv).\n";
@@ -413,9 +414,31 @@ int RunIncremental(const Args& args, const std::vector<sim::DatasetRoom>& rooms,
     std::sort(train_flats.begin(), train_flats.end());
     std::mt19937_64 rng(args.fold_seed * 1000003u + f);
     std::shuffle(train_flats.begin(), train_flats.end(), rng);
+    // The first batch is retrained from scratch, which needs every category:
+    // for each category it lacks, the first flat (in the shuffled order)
+    // that has one moves to the front. Then B consecutive shares.
+    std::map<std::string, std::set<int>> categories_of;
+    for (int r : fold.train) categories_of[flats[r]].insert(labels[r]);
+    std::set<int> wanted, covered;
+    for (int r : fold.train) wanted.insert(labels[r]);
+    std::vector<std::string> order;
+    for (int c : wanted) {
+      if (covered.count(c)) continue;
+      for (const std::string& flat : train_flats) {
+        if (categories_of[flat].count(c) &&
+            std::find(order.begin(), order.end(), flat) == order.end()) {
+          order.push_back(flat);
+          covered.insert(categories_of[flat].begin(), categories_of[flat].end());
+          break;
+        }
+      }
+    }
+    for (const std::string& flat : train_flats) {
+      if (std::find(order.begin(), order.end(), flat) == order.end()) order.push_back(flat);
+    }
     std::map<std::string, int> batch_of;
-    for (std::size_t i = 0; i < train_flats.size(); ++i) {
-      batch_of[train_flats[i]] = static_cast<int>(i % static_cast<std::size_t>(args.incremental));
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      batch_of[order[i]] = static_cast<int>(i * static_cast<std::size_t>(args.incremental) / order.size());
     }
 
     auto served = Serve(args.roomcatd, config, name);
