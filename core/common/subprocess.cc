@@ -111,13 +111,21 @@ void ChildProcess::Signal(int sig) {
   if (pid_ > 0) kill(pid_, sig);
 }
 
-bool ChildProcess::Running() const { return pid_ > 0 && waitpid(pid_, nullptr, WNOHANG) == 0; }
+bool ChildProcess::Running() const {
+  if (pid_ <= 0) return false;
+  int status = 0;
+  const pid_t r = waitpid(pid_, &status, WNOHANG);
+  if (r == 0) return true;
+  if (r == pid_) exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  pid_ = -1;  // reaped (or not ours any more)
+  return false;
+}
 
 int ChildProcess::Wait(double timeout_s) {
-  if (pid_ <= 0) return -1;
-  const int code = WaitPid(pid_, timeout_s);
+  if (pid_ <= 0) return exit_code_;
+  exit_code_ = WaitPid(pid_, timeout_s);
   pid_ = -1;
-  return code;
+  return exit_code_;
 }
 
 int ChildProcess::Stop(double grace_s) {

@@ -48,7 +48,10 @@ class ChildProcess {
 
  private:
   ChildProcess() = default;
-  pid_t pid_ = -1;
+  // -1 once the child has been reaped (by Running or Wait), so that no
+  // signal can reach another process that got its pid.
+  mutable pid_t pid_ = -1;
+  mutable int exit_code_ = -1;  // set when reaped
   int stdout_fd_ = -1;
   std::string buffer_;
 };
