@@ -414,6 +414,10 @@ categorize::RuntimeOptions RuntimeOptionsFrom(const v1::ServerOptions& o) {
 categorize::TrainerOptions TrainerOptionsFrom(const v1::ServerOptions& o) {
   categorize::TrainerOptions t;
   t.runtime = RuntimeOptionsFrom(o);
+  // Layer 1 of a vocabulary learned from scratch (a served dictionary's
+  // vocabulary keeps the layer-1 options it was learned with).
+  t.vocabulary.layer1.fragment_length = o.laser().fragment_length();
+  t.vocabulary.layer1.chain_break_jump = o.laser().chain_break_jump();
   t.learn_laser_weight = !o.has_laser_weight();
   if (o.has_laser_weight()) t.laser_weight = o.laser_weight();
   t.vision_batching.batch_size = o.learning().batch_size();

@@ -40,6 +40,21 @@ TEST(ConfigTest, SetFieldsOverrideDefaults) {
   EXPECT_EQ(o->auth().robot_tokens().at("r2d2"), "s3cret");
 }
 
+TEST(ConfigTest, LayerOneOptionsReachTheTrainer) {
+  auto o = ParseServerOptions("laser { fragment_length: 0.2 chain_break_jump: 0.3 }");
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  const categorize::TrainerOptions t = TrainerOptionsFrom(*o);
+  EXPECT_DOUBLE_EQ(t.vocabulary.layer1.fragment_length, 0.2);
+  EXPECT_DOUBLE_EQ(t.vocabulary.layer1.chain_break_jump, 0.3);
+  auto d = ParseServerOptions("");
+  ASSERT_TRUE(d.ok());
+  const categorize::TrainerOptions defaults = TrainerOptionsFrom(*d);
+  EXPECT_DOUBLE_EQ(defaults.vocabulary.layer1.fragment_length,
+                   laser::Layer1Options{}.fragment_length);
+  EXPECT_DOUBLE_EQ(defaults.vocabulary.layer1.chain_break_jump,
+                   laser::Layer1Options{}.chain_break_jump);
+}
+
 TEST(ConfigTest, UnknownFieldIsAnErrorNamingFieldAndLine) {
   auto o = ParseServerOptions("laser_weight: 0.5\nlisten_adress: \"x:1\"\n", "roomcatd.conf");
   ASSERT_FALSE(o.ok());
