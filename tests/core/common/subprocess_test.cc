@@ -40,9 +40,10 @@ TEST(SubprocessTest, RunningReapsAnExitedChildSoItIsNeverSignalledAgain) {
 TEST(SubprocessTest, StopsALongRunningChildAndSendsStderrToAFile) {
   testing::TempDir dir;
   const std::string log = (dir / "err.log").string();
-  auto child = ChildProcess::Start({"/bin/sh", "-c", "echo ready; echo oops >&2; exec sleep 60"},
+  auto child = ChildProcess::Start({"/bin/sh", "-c", "echo oops >&2; echo ready; exec sleep 60"},
                                    {.stderr_path = log});
   ASSERT_TRUE(child.ok());
+  // "ready" comes after the stderr line, so that line is written by now.
   EXPECT_EQ((*child)->ReadLine(10), "ready");
   EXPECT_TRUE((*child)->Running());
   EXPECT_EQ((*child)->Stop(10), -1) << "ended by SIGTERM, not an exit code";
