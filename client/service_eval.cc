@@ -363,6 +363,12 @@ Status StreamTestRooms(const ServedFold& served, const std::vector<sim::DatasetR
 }
 
 
+// Prints why the experiment failed; the command's exit code.
+int Fail(const Status& s) {
+  std::cerr << "roomcat eval: " << s.ToString() << "\n";
+  return kExitFailed;
+}
+
 // One version of the incremental protocol: what it learned from and how the
 // held-out rooms fared.
 struct VersionRow {
@@ -387,10 +393,6 @@ int Sum(const google::protobuf::RepeatedField<int32_t>& v) {
 int RunIncremental(const Args& args, const std::vector<sim::DatasetRoom>& rooms,
                    const std::vector<int>& labels, const std::vector<std::string>& flats,
                    const std::vector<eval::Fold>& folds, const std::string& config, bool has_images) {
-  auto fail = [](const Status& s) {
-    std::cerr << "roomcat eval: " << s.ToString() << "\n";
-    return kExitFailed;
-  };
   const CategorySet& categories = CategorySet::Default();
   const int k = categories.size();
   const auto start = Clock::now();
@@ -407,7 +409,7 @@ int RunIncremental(const Args& args, const std::vector<sim::DatasetRoom>& rooms,
       }
     }
     if (static_cast<long>(train_flats.size()) < args.incremental) {
-      return fail(InvalidArgumentError(name + ": " + std::to_string(train_flats.size()) +
+      return Fail(InvalidArgumentError(name + ": " + std::to_string(train_flats.size()) +
                                        " training flats cannot make " +
                                        std::to_string(args.incremental) + " batches"));
     }
@@ -442,7 +444,7 @@ int RunIncremental(const Args& args, const std::vector<sim::DatasetRoom>& rooms,
     }
 
     auto served = Serve(args.roomcatd, config, name);
-    if (!served.ok()) return fail(served.status());
+    if (!served.ok()) return Fail(served.status());
     std::vector<VersionRow> rows;
     int stored = 0;
     const auto retrain = [&](bool from_scratch, const std::string& what) -> Status {
@@ -488,7 +490,7 @@ int RunIncremental(const Args& args, const std::vector<sim::DatasetRoom>& rooms,
         recorded.mutable_start()->set_category(room.metadata.category());
         auto uploaded = served->client->UploadSession(recorded);
         if (!uploaded.ok()) {
-          return fail(served->WithLog(uploaded.status().WithContext("upload of " + room.metadata.room_id())));
+          return Fail(served->WithLog(uploaded.status().WithContext("upload of " + room.metadata.room_id())));
         }
         ++stored;
         up.Update(static_cast<double>(i + 1) / batch.size());
@@ -496,11 +498,11 @@ int RunIncremental(const Args& args, const std::vector<sim::DatasetRoom>& rooms,
       up.Done();
       const std::string what = b == 0 ? "batch 1, from scratch"
                                       : "+ batch " + std::to_string(b + 1) + ", incremental";
-      if (Status s = retrain(b == 0, what); !s.ok()) return fail(s);
+      if (Status s = retrain(b == 0, what); !s.ok()) return Fail(s);
     }
     if (Status s = retrain(true, "batches 1-" + std::to_string(args.incremental) + ", from scratch");
         !s.ok()) {
-      return fail(s);
+      return Fail(s);
     }
     per_fold.emplace_back(static_cast<int>(f), std::move(rows));
   }
@@ -555,9 +557,9 @@ int RunIncremental(const Args& args, const std::vector<sim::DatasetRoom>& rooms,
     auto laser = MeasureOf(pooled, k, [&](const RoomResult& r) { return DistributionOf(r.wire.laser(), k); });
     auto vision = MeasureOf(pooled, k, [&](const RoomResult& r) { return DistributionOf(r.wire.vision(), k); });
     auto fused = MeasureOf(pooled, k, [&](const RoomResult& r) { return DistributionOf(r.wire.fused(), k); });
-    if (!laser.ok()) return fail(laser.status());
-    if (!vision.ok()) return fail(vision.status());
-    if (!fused.ok()) return fail(fused.status());
+    if (!laser.ok()) return Fail(laser.status());
+    if (!vision.ok()) return Fail(vision.status());
+    if (!fused.ok()) return Fail(fused.status());
     md << "| " << per_fold.front().second[v].what << " | " << F2(rooms_in / n) << " | "
        << F2(laser->msr) << " | " << F2(laser->std) << " | " << F2(vision->msr) << " | "
        << F2(fused->msr) << " | " << F2(fused->acc) << " | " << F2(fused->std) << " | "
@@ -569,8 +571,8 @@ int RunIncremental(const Args& args, const std::vector<sim::DatasetRoom>& rooms,
      << " threads). Per room and version: [incremental.tsv](incremental.tsv).\n";
   std::error_code ec;
   fs::create_directories(args.out, ec);
-  if (Status s = eval::WriteTextFile(args.out / "report.md", md.str()); !s.ok()) return fail(s);
-  if (Status s = eval::WriteTextFile(args.out / "incremental.tsv", tsv.str()); !s.ok()) return fail(s);
+  if (Status s = eval::WriteTextFile(args.out / "report.md", md.str()); !s.ok()) return Fail(s);
+  if (Status s = eval::WriteTextFile(args.out / "incremental.tsv", tsv.str()); !s.ok()) return Fail(s);
   std::cout << md.str();
   return kExitOk;
 }
@@ -591,16 +593,12 @@ int RunServiceEval(const std::vector<std::string>& argv) {
     return parsed.status().code() == StatusCode::kNotFound ? kExitFailed : kExitUsage;
   }
   const Args& args = *parsed;
-  auto fail = [](const Status& s) {
-    std::cerr << "roomcat eval: " << s.ToString() << "\n";
-    return kExitFailed;
-  };
   auto features = ResolveVisionModel(args.vision);
-  if (!features.ok()) return fail(features.status());
+  if (!features.ok()) return Fail(features.status());
   const auto start = Clock::now();
 
   auto dataset = sim::LoadDataset(args.dataset);
-  if (!dataset.ok()) return fail(dataset.status());
+  if (!dataset.ok()) return Fail(dataset.status());
   const CategorySet& categories = CategorySet::Default();
   const int k = categories.size();
   std::vector<sim::DatasetRoom> rooms;
@@ -610,9 +608,9 @@ int RunServiceEval(const std::vector<std::string>& argv) {
     ProgressBar load("loading rooms");
     for (std::size_t i = 0; i < dataset->room_dirs.size(); ++i) {
       auto room = sim::LoadRoom(dataset->room_dirs[i]);
-      if (!room.ok()) return fail(room.status());
+      if (!room.ok()) return Fail(room.status());
       auto c = categories.Find(room->metadata.category());
-      if (!c.ok()) return fail(c.status().WithContext("room " + room->metadata.room_id()));
+      if (!c.ok()) return Fail(c.status().WithContext("room " + room->metadata.room_id()));
       labels.push_back(*c);
       flats.push_back(room->metadata.flat_id());
       rooms.push_back(std::move(*room));
@@ -627,9 +625,9 @@ int RunServiceEval(const std::vector<std::string>& argv) {
                  "the laser's)\n";
   }
   auto groups = eval::GroupsOf(flats, labels, args.folds, args.fold_seed);
-  if (!groups.ok()) return fail(groups.status());
+  if (!groups.ok()) return Fail(groups.status());
   auto folds = eval::MakeFolds(*groups);
-  if (!folds.ok()) return fail(folds.status());
+  if (!folds.ok()) return Fail(folds.status());
 
   categorize::TrainerOptions trainer;  // what `roomcat train` uses, flag for flag
   trainer.runtime.features = *features;
@@ -674,17 +672,17 @@ int RunServiceEval(const std::vector<std::string>& argv) {
     auto model = categorize::TrainModel(
         training, categories, trainer, &pool,
         [&](std::string_view stage, double x) { bar.Update(x, stage); }, &report);
-    if (!model.ok()) return fail(model.status().WithContext(name));
+    if (!model.ok()) return Fail(model.status().WithContext(name));
     bar.Done();
     train_s += std::chrono::duration<double>(Clock::now() - t0).count();
     const std::string bytes = proto::SerializeDeterministic(categorize::ModelToProto(*model));
 
     auto served = Serve(args.roomcatd, config, name);
-    if (!served.ok()) return fail(served.status());
+    if (!served.ok()) return Fail(served.status());
     auto info = served->client->ImportDictionary(bytes, {});
-    if (!info.ok()) return fail(served->WithLog(info.status()));
+    if (!info.ok()) return Fail(served->WithLog(info.status()));
     auto active = served->client->ActivateDictionary(info->version());
-    if (!active.ok()) return fail(served->WithLog(active.status()));
+    if (!active.ok()) return Fail(served->WithLog(active.status()));
     auto shown = served->client->GetDictionary(info->version());
     if (shown.ok()) fold_notes.push_back(name + ": served as " + shown->parameters().served());
 
@@ -692,13 +690,13 @@ int RunServiceEval(const std::vector<std::string>& argv) {
     auto shared = std::make_shared<const categorize::RoomModel>(std::move(*model));
     categorize::RuntimeOptions local_options = trainer.runtime;
     auto runtime = categorize::ModelRuntime::Create(shared, local_options, &pool);
-    if (!runtime.ok()) return fail(runtime.status().WithContext(name + ", in process"));
+    if (!runtime.ok()) return Fail(runtime.status().WithContext(name + ", in process"));
 
     const auto t1 = Clock::now();
     if (Status s = StreamTestRooms(*served, rooms, labels, fold, static_cast<int>(f),
                                    args.max_images, runtime->get(), "streaming", &results);
         !s.ok()) {
-      return fail(s);
+      return Fail(s);
     }
     stream_s += std::chrono::duration<double>(Clock::now() - t1).count();
   }
@@ -739,10 +737,10 @@ int RunServiceEval(const std::vector<std::string>& argv) {
   for (const Column& col : columns) {
     eval::ConfusionMatrix m(k);
     for (const RoomResult& r : results) {
-      if (Status s = m.Add(r.label, MapOf(col.of(r))); !s.ok()) return fail(s);
+      if (Status s = m.Add(r.label, MapOf(col.of(r))); !s.ok()) return Fail(s);
     }
     auto ms = eval::ComputeMeasures(m);
-    if (!ms.ok()) return fail(ms.status());
+    if (!ms.ok()) return Fail(ms.status());
     md << "| " << col.name << " | " << F2(ms->msr) << " | " << F2(ms->acc) << " | " << F2(ms->std)
        << " |";
     for (int c = 0; c < k; ++c) md << " " << F2(m.Percent(c, c)) << " |";
@@ -783,8 +781,8 @@ int RunServiceEval(const std::vector<std::string>& argv) {
   }
   std::error_code ec;
   fs::create_directories(args.out, ec);
-  if (Status s = eval::WriteTextFile(args.out / "report.md", md.str()); !s.ok()) return fail(s);
-  if (Status s = eval::WriteTextFile(args.out / "predictions.tsv", tsv.str()); !s.ok()) return fail(s);
+  if (Status s = eval::WriteTextFile(args.out / "report.md", md.str()); !s.ok()) return Fail(s);
+  if (Status s = eval::WriteTextFile(args.out / "predictions.tsv", tsv.str()); !s.ok()) return Fail(s);
   std::cout << md.str();
   return kExitOk;
 }
