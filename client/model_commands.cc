@@ -8,6 +8,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "client/parse_number.h"
 #include "client/progress.h"
@@ -22,8 +23,8 @@ namespace roomcat::client {
 namespace {
 
 constexpr char kTrainUsage[] =
-    "usage: roomcat train --dataset DIR --out FILE [--method mcabe|greedy|ap]\n"
-    "                     [--test-every K] [--max-images-per-room N] [--threads T]\n"
+    "usage: roomcat train --dataset DIR --out FILE [--laser-method mcabe|greedy|ap]\n"
+    "                     [--vision-method greedy|mcabe|ap] [--method M] [--test-every K] [--max-images-per-room N] [--threads T]\n"
     "                     [--laser-balance-std-penalty L] [--laser-weight W]\n"
     "                     [--vision-model builtin|yolo|FILE [--vision-config F]\n"
     "                      [--vision-layer NAME] [--vision-input-size N]]\n"
@@ -33,6 +34,9 @@ constexpr char kTrainUsage[] =
     "  `roomcat dict import`. --test-every K holds out every K-th flat (default 0:\n"
     "  train on all rooms); `roomcat categorize --dataset DIR --test-every K` then\n"
     "  categorizes exactly the held-out rooms.\n"
+    "  --laser-method (default mcabe) and --vision-method (default greedy: every\n"
+    "  training part an exemplar, up to 40000) choose each modality's dictionary;\n"
+    "  --method M sets both; --vision-method mcabe is the paper's.\n"
     "  --laser-balance-std-penalty L: the laser recall balance maximizes the\n"
     "  training rooms' Msr - L * Std (default 2, the E configuration; 0 = Msr).\n"
     "  --laser-weight W: fix the fusion weight w of eq. (9) at W in [0, 1] for\n"
@@ -118,7 +122,10 @@ std::string FusionSummary(const categorize::RoomModel& model) {
 }  // namespace
 
 int RunTrain(const std::vector<std::string>& args) {
-  std::string dataset_dir, out_path, method = "mcabe";
+  std::string dataset_dir, out_path;
+  const categorize::TrainerOptions defaults;
+  std::string laser_method = categorize::DictionaryMethodName(defaults.laser_method);
+  std::string vision_method = categorize::DictionaryMethodName(defaults.vision_method);
   long test_every = 0, max_images = -1, threads = 0;
   std::optional<double> std_penalty;
   std::optional<double> laser_weight;
@@ -138,7 +145,12 @@ int RunTrain(const std::vector<std::string>& args) {
     }
     if (args[i] == "--dataset" && next(&dataset_dir)) continue;
     if (args[i] == "--out" && next(&out_path)) continue;
-    if (args[i] == "--method" && next(&method)) continue;
+    if (args[i] == "--method" && next(&laser_method)) {
+      vision_method = laser_method;
+      continue;
+    }
+    if (args[i] == "--laser-method" && next(&laser_method)) continue;
+    if (args[i] == "--vision-method" && next(&vision_method)) continue;
     if (args[i] == "--test-every" && next(&v) && ParseNumber(v, &test_every) && test_every >= 0) continue;
     if (args[i] == "--max-images-per-room" && next(&v) && ParseNumber(v, &max_images) && max_images >= 0) continue;
     if (args[i] == "--threads" && next(&v) && ParseNumber(v, &threads) && threads >= 0) continue;
@@ -169,9 +181,17 @@ int RunTrain(const std::vector<std::string>& args) {
     return kExitUsage;
   }
   categorize::TrainerOptions options;
-  auto parsed = categorize::ParseDictionaryMethod(method);
-  if (!parsed.ok()) return Fail(parsed.status());
-  options.method = *parsed;
+  for (auto [flag, name, method] :
+       {std::tuple{"--laser-method", &laser_method, &options.laser_method},
+        std::tuple{"--vision-method", &vision_method, &options.vision_method}}) {
+    auto parsed = categorize::ParseDictionaryMethod(*name);
+    if (!parsed.ok()) {
+      std::cerr << "roomcat train: " << flag << " " << *name << ": " << parsed.status().message()
+                << "\n";
+      return kExitUsage;
+    }
+    *method = *parsed;
+  }
   if (max_images >= 0) options.max_images_per_room = static_cast<int>(max_images);
   if (std_penalty) options.laser_balance_std_penalty = *std_penalty;
   if (laser_weight) {
@@ -213,7 +233,7 @@ int RunTrain(const std::vector<std::string>& args) {
     training.push_back({&r.session, *c});
   }
   ThreadPool pool({.num_threads = static_cast<int>(threads)});
-  ProgressBar bar("training (" + method + ")");
+  ProgressBar bar("training (laser " + laser_method + ", vision " + vision_method + ")");
   categorize::TrainingReport report;
   auto model = categorize::TrainModel(
       training, categories, options, &pool,

@@ -47,6 +47,7 @@ constexpr char kUsage[] =
     "                    [--fold-seed S] [--vision-model builtin|yolo|FILE ...]\n"
     "                    [--max-images-per-room N] [--max-images M] [--threads T]\n"
     "                    [--roomcatd PATH] [--fold F] [--incremental B]\n"
+    "                    [--vision-method greedy|mcabe]\n"
     "  Per fold (default 5 folds by flat): trains a dictionary as `roomcat train`\n"
     "  does, starts a roomcatd on loopback with a fresh store (--roomcatd, default\n"
     "  the one built beside this roomcat, or $ROOMCATD), imports and activates\n"
@@ -60,7 +61,9 @@ constexpr char kUsage[] =
     "  first is uploaded and retrained from\n"
     "  scratch, each next one uploaded and retrained incrementally, the held-out\n"
     "  rooms categorized after each version, and a from-scratch retrain on all\n"
-    "  B batches beside them (report.md, incremental.tsv).\n";
+    "  B batches beside them (report.md, incremental.tsv). --vision-method: the\n"
+    "  vision dictionary of training and of the server's Retrain (default as\n"
+    "  `roomcat train`: greedy).\n";
 
 struct Args {
   fs::path dataset, out, roomcatd;
@@ -72,6 +75,7 @@ struct Args {
   long threads = 2;
   long only_fold = 0;    // 1-based; 0: every fold
   long incremental = 0;  // batches (>= 2), 0: train once per fold
+  std::string vision_method;  // "" = roomcat train's default
 };
 
 Result<Args> Parse(const std::vector<std::string>& args) {
@@ -119,6 +123,12 @@ Result<Args> Parse(const std::vector<std::string>& args) {
       if (!ParseNumber(v, &a.incremental) || a.incremental < 2) {
         return InvalidArgumentError("--incremental " + v + ": a number of batches >= 2");
       }
+    } else if (f == "--vision-method") {
+      auto m = categorize::ParseDictionaryMethod(v);
+      if (!m.ok() || *m == categorize::DictionaryMethod::kAffinityPropagation) {
+        return InvalidArgumentError("--vision-method " + v + ": greedy or mcabe");
+      }
+      a.vision_method = v;
     } else if (f == "--threads") {
       if (!ParseNumber(v, &a.threads) || a.threads < 1) {
         return InvalidArgumentError("--threads " + v + ": a whole number >= 1");
@@ -515,6 +525,8 @@ int RunIncremental(const Args& args, const std::vector<sim::DatasetRoom>& rooms,
      << args.folds.Describe(args.fold_seed)
      << (args.only_fold > 0 ? ", fold " + std::to_string(args.only_fold) + " only" : std::string())
      << "; per fold a fresh roomcatd (config: compute_threads" << (has_images ? ", the vision model files" : "")
+     << (args.vision_method.empty() ? std::string()
+                                    : ", learning.vision_method " + args.vision_method)
      << "), the training flats in " << args.incremental
      << " seeded batches uploaded with `UploadSession`"
      << (args.max_images_per_room >= 0
@@ -635,6 +647,10 @@ int RunServiceEval(const std::vector<std::string>& argv) {
     trainer.max_images_per_room = static_cast<int>(args.max_images_per_room);
   }
   std::string config = "compute_threads: " + std::to_string(args.threads) + "\n";
+  if (!args.vision_method.empty()) {
+    trainer.vision_method = *categorize::ParseDictionaryMethod(args.vision_method);
+    config += "learning { vision_method: \"" + args.vision_method + "\" }\n";
+  }
   if (!features->dnn.model_path.empty()) {
     config += "vision { model_path: " + QuotedText(features->dnn.model_path);
     if (!features->dnn.config_path.empty()) {
@@ -719,7 +735,8 @@ int RunServiceEval(const std::vector<std::string>& argv) {
      << "Dataset `" << args.dataset.filename().string() << "` (" << rooms.size() << " rooms, "
      << images << " images), " << args.folds.Describe(args.fold_seed)
      << "; vision features " << (features->dnn.model_path.empty() ? "builtin" : args.vision.model)
-     << "; every dictionary trained as `roomcat train` trains it (defaults"
+     << "; every dictionary trained as `roomcat train` trains it (defaults, vision dictionary "
+     << categorize::DictionaryMethodName(trainer.vision_method)
      << (args.max_images_per_room >= 0
              ? ", --max-images-per-room " + std::to_string(args.max_images_per_room)
              : std::string())

@@ -74,6 +74,17 @@ Status CheckLaserVote(const std::string& value) {
                               (m.rfind(kCore, 0) == 0 ? m.substr(kCore.size()) : ": " + m));
 }
 
+// A server retrains incrementally by default, and Affinity Propagation has
+// no incremental mode: only greedy and MCABE are offered.
+Status CheckVisionMethod(const std::string& value) {
+  auto method = categorize::ParseDictionaryMethod(value);
+  if (method.ok() && *method != categorize::DictionaryMethod::kAffinityPropagation) {
+    return Status::Ok();
+  }
+  return InvalidArgumentError("learning.vision_method '" + value +
+                              "': greedy or mcabe (the paper's)");
+}
+
 }  // namespace
 
 // Where the core has the option, its struct's default is the server's: one
@@ -145,6 +156,8 @@ void ApplyDefaults(v1::ServerOptions* o) {
   if (!g->has_seed()) g->set_seed(trainer.vision_batching.seed);
   if (!g->has_laser_balance_std_penalty())
     g->set_laser_balance_std_penalty(trainer.laser_balance_std_penalty);
+  if (!g->has_vision_method())
+    g->set_vision_method(categorize::DictionaryMethodName(trainer.vision_method));
 }
 
 Status ValidateAuthOptions(const v1::AuthOptions& auth) {
@@ -308,6 +321,7 @@ Status ValidateServerOptions(const v1::ServerOptions& o) {
                CategorySet::Default().size()),
       CheckRange("learning.laser_balance_std_penalty", g.laser_balance_std_penalty(), 0,
                  categorize::TrainerOptions::kMaxStdPenalty),
+      CheckVisionMethod(g.vision_method()),
   });
 }
 
@@ -426,6 +440,9 @@ categorize::TrainerOptions TrainerOptionsFrom(const v1::ServerOptions& o) {
   t.max_vision_exemplars = o.learning().max_dictionary_size();
   t.max_laser_exemplars = o.learning().max_laser_exemplars();
   t.laser_balance_std_penalty = o.learning().laser_balance_std_penalty();
+  if (auto m = categorize::ParseDictionaryMethod(o.learning().vision_method()); m.ok()) {
+    t.vision_method = *m;  // checked by ValidateServerOptions
+  }
   return t;
 }
 

@@ -5,6 +5,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <random>
 #include <string_view>
 
 #include "core/categorize/recall_balance.h"
@@ -17,6 +18,28 @@
 #include "core/vision/sensor_image_adapter.h"
 
 namespace roomcat::categorize {
+namespace {
+
+// Greedy beyond `max_size`: each category keeps its share of the bound
+// (at least one element), drawn by a seeded shuffle, in element order
+// (docs/spec.md §9.1).
+learning::CategoryMembers BoundGreedy(learning::CategoryMembers all, int max_size,
+                                      uint64_t seed) {
+  const int total = all.total();
+  if (total <= max_size) return all;
+  std::mt19937_64 rng(seed);
+  for (auto& m : all.members) {
+    if (m.empty()) continue;
+    const auto keep = static_cast<std::size_t>(std::max<int64_t>(
+        1, static_cast<int64_t>(m.size()) * max_size / total));
+    std::shuffle(m.begin(), m.end(), rng);
+    m.resize(std::min(m.size(), keep));
+    std::sort(m.begin(), m.end());
+  }
+  return all;
+}
+
+}  // namespace
 
 Result<learning::CategoryMembers> SelectDictionary(DictionaryMethod method,
                                                   learning::AffinityProvider& psi,
@@ -24,8 +47,14 @@ Result<learning::CategoryMembers> SelectDictionary(DictionaryMethod method,
                                                   const TrainerOptions& options, bool vision,
                                                   ThreadPool* pool) {
   switch (method) {
-    case DictionaryMethod::kGreedy:
-      return learning::GreedyDictionary(elements, psi.size());
+    case DictionaryMethod::kGreedy: {
+      // From scratch only the vision dictionary is bounded: LMVGs are few,
+      // a greedy vision dictionary holds every part of every photo.
+      RC_ASSIGN_OR_RETURN(auto all, learning::GreedyDictionary(elements, psi.size()));
+      if (!vision) return all;
+      return BoundGreedy(std::move(all), options.max_vision_exemplars,
+                         options.vision_batching.seed);
+    }
     case DictionaryMethod::kAffinityPropagation: {
       RC_ASSIGN_OR_RETURN(auto ap, learning::RunAffinityPropagation(psi, elements, options.ap, pool));
       if (!ap.all_converged) {
@@ -666,7 +695,7 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
     std::vector<const lmvg::Graph*> ptrs;
     for (const auto& g : laser.graphs) ptrs.push_back(&g);
     RC_ASSIGN_OR_RETURN(auto psi, LaserAffinities(ptrs, options, pool, run));
-    RC_ASSIGN_OR_RETURN(auto exemplars, SelectDictionary(options.method, *psi, graph_members,
+    RC_ASSIGN_OR_RETURN(auto exemplars, SelectDictionary(options.laser_method, *psi, graph_members,
                                                          options, false, pool));
     for (int c = 0; c < exemplars.num_categories(); ++c) {
       for (learning::ElementId id : exemplars.members[c]) {
@@ -712,7 +741,7 @@ Result<RoomModel> TrainModel(const std::vector<TrainingRoom>& rooms,
   if (EveryCategoryHas(part_members)) {
     run.Tell("vision dictionary", 0.85);
     RC_ASSIGN_OR_RETURN(auto psi, learning::VectorAffinityProvider::Create(parts.vectors));
-    RC_ASSIGN_OR_RETURN(auto exemplars, SelectDictionary(options.method, *psi, part_members,
+    RC_ASSIGN_OR_RETURN(auto exemplars, SelectDictionary(options.vision_method, *psi, part_members,
                                                          options, true, pool));
     model.vision = VisionDictionaryOf(exemplars, parts.vectors, parts.image, categories);
     if (!options.runtime.features.dnn.model_path.empty()) {
@@ -768,7 +797,8 @@ learning::OnlineMcabeOptions OnlineOptions(const learning::MiniBatchOptions& bat
 }
 
 // The stacked exemplars of one modality after an incremental step: MCABE's
-// online mode, or for greedy every element (greedy keeps all parts).
+// online mode, or for greedy every element (greedy keeps all parts) up to
+// the same bound as from scratch.
 Result<learning::CategoryMembers> StackIncrementally(
     DictionaryMethod method, learning::AffinityProvider& psi,
     const learning::CategoryMembers& current, const learning::CategoryMembers& batch,
@@ -781,7 +811,7 @@ Result<learning::CategoryMembers> StackIncrementally(
       all.members[c].insert(all.members[c].end(), batch.members[c].begin(),
                             batch.members[c].end());
     }
-    return all;
+    return BoundGreedy(std::move(all), online.max_dictionary_size, online.batching.seed);
   }
   std::vector<std::string> names;
   for (int c = 0; c < categories.size(); ++c) names.push_back(categories.name(c));
@@ -804,7 +834,8 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
                               const TrainingCancelled& cancelled) {
   RC_RETURN_IF_ERROR(options.Validate());
   if (new_rooms.empty()) return InvalidArgumentError("no new training rooms");
-  if (options.method == DictionaryMethod::kAffinityPropagation) {
+  if (options.laser_method == DictionaryMethod::kAffinityPropagation ||
+      options.vision_method == DictionaryMethod::kAffinityPropagation) {
     return FailedPreconditionError(
         "affinity propagation has no incremental mode: retrain from scratch");
   }
@@ -860,8 +891,9 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
       RC_ASSIGN_OR_RETURN(auto psi, LaserAffinities(ptrs, options, pool, run));
       learning::MiniBatchOptions batching;
       batching.mcabe = options.laser_mcabe;
+      batching.seed = options.laser_mcabe.seed;
       RC_ASSIGN_OR_RETURN(stacked,
-                          StackIncrementally(options.method, *psi, seed, batch,
+                          StackIncrementally(options.laser_method, *psi, seed, batch,
                                              OnlineOptions(batching, options.max_laser_exemplars),
                                              categories, pool, "laser", "max_laser_exemplars",
                                              &rep.laser_compression_epochs));
@@ -958,7 +990,7 @@ Result<RoomModel> UpdateModel(const RoomModel& current, const std::vector<Traini
       RC_ASSIGN_OR_RETURN(auto psi, learning::VectorAffinityProvider::Create(vectors));
       RC_ASSIGN_OR_RETURN(
           stacked,
-          StackIncrementally(options.method, *psi, seed, batch,
+          StackIncrementally(options.vision_method, *psi, seed, batch,
                              OnlineOptions(options.vision_batching, options.max_vision_exemplars),
                              categories, pool, "vision", "max_vision_exemplars",
                              &rep.vision_compression_epochs));

@@ -26,7 +26,13 @@ struct TrainerOptions {
   RuntimeOptions runtime;              // pipeline, matching, vision (as categorization uses)
   laser::VocabularyOptions vocabulary;
   int vocabulary_scan_stride = 5;      // every k-th training scan teaches the vocabulary
-  DictionaryMethod method = DictionaryMethod::kMcabe;
+  // How each modality's dictionary is selected (docs/spec.md §9.1). Laser:
+  // MCABE-core, as the paper. Vision: greedy (every training part an
+  // exemplar, bounded by max_vision_exemplars), which scored 7.7–11.6 Msr
+  // above mini-batch MCABE on every draw measured (tests/eval/RESULTS.md,
+  // "Vision MCABE's batch size"); kMcabe is the paper's choice.
+  DictionaryMethod laser_method = DictionaryMethod::kMcabe;
+  DictionaryMethod vision_method = DictionaryMethod::kGreedy;
   // Laser: MCABE-core on all LMVGs (paper §7.1.3 used one batch: LMVGs are few).
   learning::McabeOptions laser_mcabe;
   // Vision: the sequential mini-batch wrapper with the summation cost
@@ -48,11 +54,16 @@ struct TrainerOptions {
   // in the laser balance"), pre-registered and judged on 15 draws.
   double laser_balance_std_penalty = 2;
   static constexpr double kMaxStdPenalty = 100;
-  // Incremental training (UpdateModel): most exemplars a modality's
-  // dictionary may hold; beyond it another mini-batch epoch compresses the
-  // stacked exemplars (paper §5.2 online mode).
+  // Most exemplars a modality's dictionary may hold. MCABE, incremental
+  // (UpdateModel): beyond it another mini-batch epoch compresses the stacked
+  // exemplars (paper §5.2 online mode). Greedy, from scratch or
+  // incremental: beyond it a seeded subsample keeps each category's share
+  // (docs/spec.md §9.1).
   int max_laser_exemplars = 400;
-  int max_vision_exemplars = learning::kDefaultMaxDictionarySize;
+  int max_vision_exemplars = kDefaultMaxVisionExemplars;
+  // 40 000 yolo parts (224 floats each) are about 36 MB: room for every part
+  // of ~170 training rooms at 5 photos each.
+  static constexpr int kDefaultMaxVisionExemplars = 40000;
   Status Validate() const;
 
   TrainerOptions();

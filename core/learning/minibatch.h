@@ -90,8 +90,9 @@ Result<MiniBatchResult> RunMcabeOffline(AffinityProvider& source,
                                         const MiniBatchOptions& options = {},
                                         ThreadPool* pool = nullptr);
 
-// Most exemplars of an incrementally grown dictionary unless told otherwise:
-// the service's bound on vision exemplars (learning.max_dictionary_size).
+// Most exemplars of an incrementally grown dictionary unless told otherwise
+// (the trainer and the service pass their own bound: TrainerOptions::
+// max_vision_exemplars, learning.max_dictionary_size).
 inline constexpr int kDefaultMaxDictionarySize = 5000;
 
 struct OnlineMcabeOptions {

@@ -179,9 +179,21 @@ TEST(ConfigTest, EveryLearningFieldReachesTheTrainer) {
   auto o = ParseServerOptions(
       "laser_weight: 0.7 laser { tour_length: 150 balance: true } "
       "learning { batch_size: 1234 seed: 9 max_dictionary_size: 3210 max_laser_exemplars: 77 "
-      "laser_balance_std_penalty: 2.5 }");
+      "laser_balance_std_penalty: 2.5 vision_method: \"mcabe\" }");
   ASSERT_TRUE(o.ok()) << o.status().ToString();
   const categorize::TrainerOptions t = TrainerOptionsFrom(*o);
+  EXPECT_EQ(t.vision_method, categorize::DictionaryMethod::kMcabe);
+  EXPECT_EQ(TrainerOptionsFrom(*ParseServerOptions("")).vision_method,
+            categorize::DictionaryMethod::kGreedy);
+  // Affinity Propagation has no incremental mode, and a server retrains
+  // incrementally: refused, naming the field.
+  for (const char* bad : {"ap", "kmeans", ""}) {
+    auto refused = ParseServerOptions(std::string("learning { vision_method: \"") + bad + "\" }");
+    ASSERT_FALSE(refused.ok()) << bad;
+    EXPECT_EQ(refused.status().code(), StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(refused.status().message().find("learning.vision_method"), std::string::npos)
+        << refused.status().message();
+  }
   EXPECT_DOUBLE_EQ(t.laser_weight, 0.7);
   EXPECT_EQ(t.runtime.pipeline.local_map.scans_per_map, 150);
   EXPECT_EQ(t.runtime.laser_balance, categorize::LearnedUse::kRequired);

@@ -19,7 +19,6 @@
 #include "core/categorize/model.h"
 #include "core/categorize/trainer.h"
 #include "core/laser/layer1.h"
-#include "core/learning/minibatch.h"
 #include "server/config.h"
 #include "tests/testing/shared_data.h"
 
@@ -208,8 +207,8 @@ TEST(OptionsDefaultsTest, TheCoreStructsHoldTheServerDefaults) {
   EXPECT_EQ(trained.max_vision_exemplars, core_trainer.max_vision_exemplars);
   EXPECT_EQ(trained.max_laser_exemplars, core_trainer.max_laser_exemplars);
   EXPECT_EQ(trained.laser_balance_std_penalty, core_trainer.laser_balance_std_penalty);
-  // The online wrapper's own bound is the service's vision bound.
-  EXPECT_EQ(learning::OnlineMcabeOptions{}.max_dictionary_size, o.learning().max_dictionary_size());
+  EXPECT_EQ(trained.laser_method, core_trainer.laser_method);
+  EXPECT_EQ(trained.vision_method, core_trainer.vision_method);
 
   // Documented in the config but held by the vocabulary (the dictionary's),
   // not by RuntimeOptions: the same values as laser::Layer1Options.

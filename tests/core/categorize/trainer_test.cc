@@ -260,13 +260,15 @@ TEST_F(TrainerTest, UpdateStacksTheNewRoomsOntoTheCurrentExemplars) {
 
 TEST_F(TrainerTest, UpdateCompressesADictionaryThatOutgrowsItsLimit) {
   ThreadPool pool({.num_threads = 2});
+  TrainerOptions mcabe = Options();
+  mcabe.vision_method = DictionaryMethod::kMcabe;  // the paper's online mode
   auto first = TrainModel(Rooms([](std::size_t i) { return i % 2 == 0; }), CategorySet::Default(),
-                          Options(), &pool);
+                          mcabe, &pool);
   ASSERT_TRUE(first.ok()) << first.status().ToString();
   int vision_before = 0;
   for (const auto& rows : first->vision.exemplars) vision_before += static_cast<int>(rows.rows());
   // The new rooms' exemplars would take the vision dictionary past the limit.
-  TrainerOptions tight = Options();
+  TrainerOptions tight = mcabe;
   tight.max_vision_exemplars = vision_before + 1;
   TrainingReport report;
   auto updated = UpdateModel(*first, Rooms([](std::size_t i) { return i % 2 == 1; }), tight,
@@ -280,6 +282,77 @@ TEST_F(TrainerTest, UpdateCompressesADictionaryThatOutgrowsItsLimit) {
   }
   EXPECT_LE(vision_after, tight.max_vision_exemplars);
   EXPECT_EQ(report.vision_exemplars, vision_after);
+}
+
+// The vision rows of a model, per category, each row as its bytes: equal
+// multisets mean the same exemplars in any order.
+std::vector<std::multiset<std::string>> VisionRows(const RoomModel& m) {
+  std::vector<std::multiset<std::string>> out;
+  for (const auto& rows : m.vision.exemplars) {
+    std::multiset<std::string> set;
+    for (Eigen::Index r = 0; r < rows.rows(); ++r) {
+      const Eigen::RowVectorXf row = rows.row(r);
+      set.emplace(reinterpret_cast<const char*>(row.data()), row.size() * sizeof(float));
+    }
+    out.push_back(std::move(set));
+  }
+  return out;
+}
+
+TEST_F(TrainerTest, TheDefaultVisionDictionaryKeepsEveryTrainingPartUpToItsBound) {
+  ThreadPool pool({.num_threads = 2});
+  const auto rooms = Rooms([](std::size_t) { return true; });
+  ASSERT_EQ(Options().vision_method, DictionaryMethod::kGreedy);
+  TrainingReport all;
+  auto greedy = TrainModel(rooms, CategorySet::Default(), Options(), &pool, nullptr, &all);
+  ASSERT_TRUE(greedy.ok()) << greedy.status().ToString();
+  ASSERT_GT(all.vision_parts, 0);
+  EXPECT_EQ(all.vision_exemplars, all.vision_parts);
+
+  // Beyond the bound: each category keeps its share (at least one), seeded.
+  TrainerOptions bounded = Options();
+  bounded.max_vision_exemplars = all.vision_parts / 3;
+  TrainingReport cut;
+  auto small = TrainModel(rooms, CategorySet::Default(), bounded, &pool, nullptr, &cut);
+  ASSERT_TRUE(small.ok()) << small.status().ToString();
+  EXPECT_LE(cut.vision_exemplars, bounded.max_vision_exemplars);
+  EXPECT_GE(cut.vision_exemplars, bounded.max_vision_exemplars - CategorySet::Default().size());
+  const auto full_rows = VisionRows(*greedy);
+  const auto cut_rows = VisionRows(*small);
+  for (int c = 0; c < CategorySet::Default().size(); ++c) {
+    const auto share = static_cast<double>(full_rows[c].size()) * bounded.max_vision_exemplars /
+                       all.vision_parts;
+    EXPECT_GE(cut_rows[c].size(), 1u);
+    EXPECT_NEAR(static_cast<double>(cut_rows[c].size()), share, 1.0) << "category " << c;
+    // A subsample of that category's parts, nothing else.
+    EXPECT_TRUE(std::includes(full_rows[c].begin(), full_rows[c].end(), cut_rows[c].begin(),
+                              cut_rows[c].end()))
+        << "category " << c;
+  }
+  auto again = TrainModel(rooms, CategorySet::Default(), bounded, &pool);
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ(VisionRows(*again), cut_rows);
+
+  // The paper's MCABE stays one option away, and compresses.
+  TrainerOptions mcabe = Options();
+  mcabe.vision_method = DictionaryMethod::kMcabe;
+  TrainingReport compressed;
+  ASSERT_TRUE(TrainModel(rooms, CategorySet::Default(), mcabe, &pool, nullptr, &compressed).ok());
+  EXPECT_LT(compressed.vision_exemplars, all.vision_parts);
+}
+
+TEST_F(TrainerTest, AGreedyUpdateHoldsTheSameVisionExemplarsAsGreedyFromScratch) {
+  ThreadPool pool({.num_threads = 2});
+  auto first = TrainModel(Rooms([](std::size_t i) { return i % 2 == 0; }), CategorySet::Default(),
+                          Options(), &pool);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  auto updated = UpdateModel(*first, Rooms([](std::size_t i) { return i % 2 == 1; }), Options(),
+                             &pool);
+  ASSERT_TRUE(updated.ok()) << updated.status().ToString();
+  auto scratch = TrainModel(Rooms([](std::size_t) { return true; }), CategorySet::Default(),
+                            Options(), &pool);
+  ASSERT_TRUE(scratch.ok()) << scratch.status().ToString();
+  EXPECT_EQ(VisionRows(*updated), VisionRows(*scratch));
 }
 
 TEST_F(TrainerTest, AnIncompressibleDictionaryIsRefusedAndNamesItsLimit) {
@@ -339,7 +412,7 @@ TEST_F(TrainerTest, UpdateRefusesWhatHasNoIncrementalForm) {
   auto first = TrainModel(even, CategorySet::Default(), Options(), &pool);
   ASSERT_TRUE(first.ok()) << first.status().ToString();
   TrainerOptions ap = Options();
-  ap.method = DictionaryMethod::kAffinityPropagation;
+  ap.vision_method = DictionaryMethod::kAffinityPropagation;
   auto r = UpdateModel(*first, even, ap, &pool);
   EXPECT_EQ(r.status().code(), StatusCode::kFailedPrecondition);
   EXPECT_NE(r.status().message().find("affinity propagation"), std::string::npos);
