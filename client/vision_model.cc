@@ -55,7 +55,7 @@ Result<vision::FeatureExtractorOptions> ResolveVisionModel(const VisionModelArgs
     }
     o.model_path = (dir / "yolo-fastest-1.1.weights").string();
     o.config_path = (dir / "yolo-fastest-1.1.cfg").string();
-    o.output_layer = "leaky_105";  // tests/eval/RESULTS.md, Vision (issue 7)
+    o.output_layer = "leaky_105";  // docs/experiments/2026-12-13-vision-places365.md
     o.input_width = o.input_height = 224;
     o.scale = 1.0 / 255.0;
     o.swap_rb = true;

@@ -3,7 +3,7 @@
 
 // The vision feature extractor named on the command line (`roomcat train`,
 // `roomcat eval`): `builtin` (no model file), `yolo` (the yolo-fastest-1.1
-// preset of the shared data folder, tests/eval/RESULTS.md "Vision"), or a
+// preset of the shared data folder, docs/experiments/2026-12-13-vision-places365.md), or a
 // model file read by OpenCV dnn with its network description, layer and
 // input size.
 

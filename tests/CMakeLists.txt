@@ -48,6 +48,13 @@ if(ROOMCAT_BUILD_TESTS)
   set_tests_properties(repo_machine_paths PROPERTIES SKIP_RETURN_CODE 77)
   add_test(NAME repo_machine_paths_self_test
            COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/check-paths.sh --self-test)
+  # Every relative Markdown link of README.md, docs/ and the tests' and core's
+  # RESULTS.md / README.md pages names a tracked file (and heading).
+  add_test(NAME repo_markdown_links
+           COMMAND ${ROOMCAT_PYTHON} ${PROJECT_SOURCE_DIR}/deploy/check-links.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(repo_markdown_links PROPERTIES SKIP_RETURN_CODE 77)
+  add_test(NAME repo_markdown_links_self_test
+           COMMAND ${ROOMCAT_PYTHON} ${PROJECT_SOURCE_DIR}/deploy/check-links.py --self-test)
   add_test(NAME install_prefix
            COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/check-install.sh ${PROJECT_BINARY_DIR})
 endif()

@@ -5,7 +5,7 @@
 // §10.1): for one laser rule, the weight w of eq. (9) chosen on the training
 // rooms' answers (each scored without its own room's exemplars) and the
 // recall balance of the fused answers at that w. The evaluation measured
-// both per fold (tests/eval/RESULTS.md, "A recall balance after the pool");
+// both per fold (docs/experiments/2026-12-17-recall-balance-after-pool.md);
 // training learns them so that the server answers the same way.
 
 #include <optional>

@@ -104,18 +104,19 @@ struct RuntimeOptions {
   vision::VisionPipelineOptions vision;
   vision::FeatureExtractorOptions features;  // must give the model's extractor
   // μ_i of eq. (8): the paper's mean ψ to category i's exemplars, or the best
-  // one (more balanced across categories in tests/eval/RESULTS.md).
+  // one (more balanced across categories in
+  // docs/experiments/2026-12-13-separability-best-vote.md).
   LaserVote laser_vote = LaserVote::kMean;
   // P = softmax(μ/τ) with the dictionary's τ for `laser_vote`, instead of
   // eq. (8)'s μ_i / Σ μ_j: laser votes with a confidence learned the way
-  // vision's is (tests/eval/RESULTS.md, "--laser-temperature"). Off = paper.
+  // vision's is (docs/experiments/2026-12-13-separability-best-vote.md). Off = paper.
   bool laser_temperature = false;
   // Each room's laser distribution weighted per category by the
   // dictionary's recall balance for this rule (laser_vote,
   // laser_temperature), before fusion. Not in the paper: it evens out
-  // eq. (8)'s category bias (tests/eval/RESULTS.md, "--laser-balance").
-  // Default: applied when the dictionary has it (tests/eval/RESULTS.md,
-  // "A Std penalty in the laser balance").
+  // eq. (8)'s category bias (docs/experiments/2026-12-14-ten-draws.md).
+  // Default: applied when the dictionary has it
+  // (docs/experiments/2026-12-17-std-penalty.md).
   LearnedUse laser_balance = LearnedUse::kIfLearned;
   // Fusion (docs/spec.md §10.1): the dictionary's w learned for this laser
   // rule instead of its single laser_weight, and the fused answer's recall

@@ -5,7 +5,7 @@
 // distribution, p_i ∝ w_i p_i, fitted on training rooms to maximize their
 // mean per-category recall. Eq. (8) favours categories whose exemplars
 // resemble everything, and Msr / Std reward equal recalls
-// (tests/eval/RESULTS.md, "Ten more draws"). Used by the evaluation (per
+// (docs/experiments/2026-12-14-ten-draws.md). Used by the evaluation (per
 // fold, `--laser-balance`, and after the fusion pool) and by training (the
 // dictionary's laser balance, `laser { balance: true }`).
 

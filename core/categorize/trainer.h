@@ -44,8 +44,8 @@ struct TrainerOptions {
   // λ of the laser recall balance: its weights maximize the training rooms'
   // Msr − λ·Std instead of their Msr (FitRecallBalance). 0 = Msr alone; at
   // most kMaxStdPenalty (beyond it the fit is "equal recalls at any cost").
-  // Default 2: the E configuration of tests/eval/RESULTS.md ("A Std penalty
-  // in the laser balance"), pre-registered and judged on 15 draws.
+  // Default 2: the E configuration of tests/eval/RESULTS.md
+  // (docs/experiments/2026-12-17-std-penalty.md), pre-registered and judged on 15 draws.
   double laser_balance_std_penalty = 2;
   static constexpr double kMaxStdPenalty = 100;
   // Incremental training (UpdateModel): most exemplars a modality's

@@ -44,8 +44,8 @@ struct PruningOptions {
 // How ψ normalises the matching score s = x*ᵀ M x* (SPEC §7, paper eq. 5).
 // s grows roughly with the square of the number of matched nodes, so the
 // paper's |G1||G2| makes ψ small for every pair of graphs of unequal size;
-// min² is the size-robust alternative measured in tests/eval/RESULTS.md
-// (Evaluation harness, ψ normalisation). (A self-normalised
+// min² is the size-robust alternative measured in
+// docs/experiments/2026-12-13-psi-normalisation.md. (A self-normalised
 // s / sqrt(s11 s22) is not offered: f1(η, η) = f2(e, e) = 1, so the
 // identity's s_ii = |G_i|² and it equals kProduct.)
 enum class PsiNormalization {

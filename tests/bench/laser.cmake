@@ -1,6 +1,7 @@
 # Laser pipeline benchmarks (issue 6): sHoP layers 1–3 per scan, a 225-scan
 # local map, LMVG build; and the real CARMEN registration check (an eval
-# program, figures in tests/eval/RESULTS.md).
+# program, figures in
+# docs/experiments/2026-12-13-laser-registration.md).
 add_library(roomcat_bench_laser_fixtures
   ${PROJECT_SOURCE_DIR}/tests/core/laser/scan_fixtures.cc)
 roomcat_target_defaults(roomcat_bench_laser_fixtures)

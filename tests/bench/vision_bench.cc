@@ -75,7 +75,7 @@ bool RealImages() {
 fs::path YoloDir() { return SharedData() / "models" / "yolo-fastest-1.1"; }
 
 // The CNN configuration of the real-data experiment (see
-// tests/eval/RESULTS.md).
+// docs/experiments/2026-12-13-vision-places365.md).
 DnnExtractorOptions YoloOptions(int input) {
   DnnExtractorOptions o;
   o.model_path = (YoloDir() / "yolo-fastest-1.1.weights").string();

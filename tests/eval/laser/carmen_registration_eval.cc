@@ -21,7 +21,8 @@
 // usage: laser_carmen_registration_eval [CARMEN_DIR] [--window N] [--svg DIR]
 // CARMEN_DIR defaults to $ROOMCAT_SHARED_DATA/carmen, or ../shared/data/carmen
 // beside the project root.
-// Prints a Markdown table (the one in tests/eval/RESULTS.md).
+// Prints a Markdown table (the one in
+// docs/experiments/2026-12-13-laser-registration.md).
 
 #include <algorithm>
 #include <chrono>
