@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Fails when a relative Markdown link in the repository's pages does not
-resolve (issue 30): README.md, every tracked .md under docs/, and every
-tracked RESULTS.md and README.md under tests/ and core/. Run by ctest
-(repo_markdown_links).
+resolve (issue 30): every tracked .md file (README.md, docs/, the RESULTS.md
+pages, and the harness reports in tests/eval/harness/, whose pictures are
+kept only where a page shows them). Run by ctest (repo_markdown_links).
 
     deploy/check-links.py [CHECKOUT]   (default: the checkout holding this script)
     deploy/check-links.py --self-test  (shows that a broken link fails the check)
@@ -26,11 +26,7 @@ def pages(files):
     for f in files:
         if not f.endswith('.md'):
             continue
-        base = os.path.basename(f)
-        if f == 'README.md' or f.startswith('docs/'):
-            yield f
-        elif f.split('/')[0] in ('tests', 'core') and base in ('RESULTS.md', 'README.md'):
-            yield f
+        yield f
 
 
 def slug(heading):

@@ -48,8 +48,8 @@ if(ROOMCAT_BUILD_TESTS)
   set_tests_properties(repo_machine_paths PROPERTIES SKIP_RETURN_CODE 77)
   add_test(NAME repo_machine_paths_self_test
            COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/check-paths.sh --self-test)
-  # Every relative Markdown link of README.md, docs/ and the tests' and core's
-  # RESULTS.md / README.md pages names a tracked file (and heading).
+  # Every relative Markdown link of a tracked .md file names a tracked file
+  # (and, into a page, one of its headings).
   add_test(NAME repo_markdown_links
            COMMAND ${ROOMCAT_PYTHON} ${PROJECT_SOURCE_DIR}/deploy/check-links.py ${PROJECT_SOURCE_DIR})
   set_tests_properties(repo_markdown_links PROPERTIES SKIP_RETURN_CODE 77)
