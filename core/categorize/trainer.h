@@ -29,8 +29,8 @@ struct TrainerOptions {
   // How each modality's dictionary is selected (docs/spec.md §9.1). Laser:
   // MCABE-core, as the paper. Vision: greedy (every training part an
   // exemplar, bounded by max_vision_exemplars), which scored 7.7–11.6 Msr
-  // above mini-batch MCABE on every draw measured (tests/eval/RESULTS.md,
-  // "Vision MCABE's batch size"); kMcabe is the paper's choice.
+  // above mini-batch MCABE on every draw measured (docs/experiments/
+  // 2026-12-17-vision-dictionaries-cv.md, "Vision MCABE's batch size"); kMcabe is the paper's choice.
   DictionaryMethod laser_method = DictionaryMethod::kMcabe;
   DictionaryMethod vision_method = DictionaryMethod::kGreedy;
   // Laser: MCABE-core on all LMVGs (paper §7.1.3 used one batch: LMVGs are few).
