@@ -63,3 +63,6 @@ if(TARGET roomcat_core_sim AND TARGET roomcat_core_sensor)
   target_compile_definitions(roomcat_cli_load PRIVATE ROOMCAT_LOAD_DATASET=1)
 endif()
 target_link_libraries(roomcat PRIVATE roomcat_cli_load)
+
+# The Python client over the generated stubs (client/python/README.md).
+add_subdirectory(python)
