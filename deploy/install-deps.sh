@@ -23,6 +23,8 @@ PACKAGES=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   # the black-box suite (tests/blackbox): Python stubs generated from proto/
   python3-grpcio python3-protobuf
+  # the Python client (client/python): rooms as numpy arrays
+  python3-numpy
 )
 
 PACKAGES+=("$@")

@@ -34,7 +34,7 @@ if(ROOMCAT_BUILD_TESTS)
     list(APPEND _test_dirs core/${area})
   endforeach()
   # fuzz: regression tests of fuzz findings; the fuzz targets with ROOMCAT_BUILD_FUZZERS.
-  foreach(dir ${_test_dirs} storage server client fuzz blackbox)
+  foreach(dir ${_test_dirs} storage server client fuzz blackbox python_client)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
       add_subdirectory(${dir})
     endif()
