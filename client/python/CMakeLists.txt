@@ -29,6 +29,7 @@ endforeach()
 add_custom_target(roomcat_python ALL DEPENDS ${_copied})
 add_dependencies(roomcat_python roomcat_python_stubs)
 
+include(GNUInstallDirs)
 install(DIRECTORY ${ROOMCAT_PYTHON_STUBS_DIR}/ DESTINATION ${ROOMCAT_PYTHON_INSTALL_DIR}
-        FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
+        OPTIONAL FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
 install(PROGRAMS examples/categorize_room.py DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
