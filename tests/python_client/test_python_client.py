@@ -263,6 +263,13 @@ class SameAnswerAsTheCli(bb.BlackBoxTest):
         self.assertIn("scan 0", cm.exception.details)
         self.assertIn("INVALID_ARGUMENT", str(cm.exception))
 
+    def test_a_failing_progress_callback_ends_the_session_with_its_error(self):
+        def boom(answer):
+            raise KeyError("robot code failed")
+        with self.assertRaisesRegex(KeyError, "robot code failed"):
+            self.client.categorize(self.numpy_room(), robot_id="sim", on_progress=boom)
+        self.assertTrue(self.client.ready())
+
     def test_arrays_that_disagree_are_refused_before_sending(self):
         room = self.numpy_room()
         room.x = room.x[:-1]

@@ -1,5 +1,6 @@
 """A connection to roomcatd: health, server info and room sessions."""
 
+import os
 import queue
 import threading
 
@@ -46,7 +47,7 @@ class Client:
         options = [("grpc.max_receive_message_length", -1)]  # the server bounds what it sends
         if tls_ca is not None or tls:
             roots = tls_ca
-            if isinstance(tls_ca, str):
+            if isinstance(tls_ca, (str, os.PathLike)):
                 with open(tls_ca, "rb") as f:
                     roots = f.read()
             creds = grpc.ssl_channel_credentials(root_certificates=roots)
@@ -162,6 +163,9 @@ class LiveSession:
                     self._final = Answer.from_proto(u.final)
         except grpc.RpcError as e:
             self._error = RoomcatError.from_rpc_error(e, "Session", self._client.address)
+        except Exception as e:  # noqa: BLE001 -- on_progress raised: end() re-raises it
+            self._error = e
+            self._call.cancel()
         finally:
             self._done.set()
             try:  # frees grpcio's request thread if it waits on an empty queue
@@ -215,7 +219,7 @@ class LiveSession:
 
     def end(self):
         """Sends `end`, waits for the final answer; a SessionResult, or
-        RoomcatError with the call's status."""
+        RoomcatError with the call's status (or what on_progress raised)."""
         if not self._ended:
             self._ended = True
             self._put(session_pb2.SessionRequest(end=session_pb2.SessionEnd()))

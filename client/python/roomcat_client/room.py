@@ -19,7 +19,8 @@ from roomcat_client._stubs import sensor_pb2, session_pb2
 # they are streamed in slices (proto ImageChunk); the CLI uses the same.
 DEFAULT_IMAGE_CHUNK_BYTES = 64 * 1024
 
-_ARRAY_ENCODINGS = {2: "mono8", 3: "rgb8", 4: "rgba8"}
+# The RawImage encoding of an array by its channels (HxW: one channel).
+_ARRAY_ENCODINGS = {1: "mono8", 3: "rgb8", 4: "rgba8"}
 
 
 def to_time(seconds):
@@ -75,7 +76,7 @@ def image_message(image, stamp=None, encoding=None, image_format=None):
             raise ValueError(f"an image array must be HxW, HxWx3 or HxWx4 uint8, got "
                              f"{a.dtype} {a.shape}")
         channels = 1 if a.ndim == 2 else a.shape[2]
-        enc = encoding or _ARRAY_ENCODINGS[a.ndim if a.ndim == 2 else channels]
+        enc = encoding or _ARRAY_ENCODINGS[channels]
         a = np.ascontiguousarray(a)
         msg = sensor_pb2.Image(raw=sensor_pb2.RawImage(
             height=a.shape[0], width=a.shape[1], encoding=enc, step=a.shape[1] * channels,
