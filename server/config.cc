@@ -19,6 +19,10 @@ namespace {
 
 namespace pb = google::protobuf;
 
+// The keepalive intervals' upper bound (a day): gRPC takes them as int
+// milliseconds.
+constexpr double kMaxKeepaliveS = 86400;
+
 // Collects parser errors as "source:line:col: message (in: `the line`)" so a
 // type error names its field even when protobuf's message does not.
 class CollectErrors : public pb::io::ErrorCollector {
@@ -137,6 +141,9 @@ void ApplyDefaults(v1::ServerOptions* o) {
   if (!u->has_initial_backoff_s()) u->set_initial_backoff_s(0.5);
   if (!u->has_max_backoff_s()) u->set_max_backoff_s(30);
   if (!u->has_forward_interval_s()) u->set_forward_interval_s(5);
+  if (!u->has_keepalive_s()) u->set_keepalive_s(1);
+  if (!u->has_keepalive_timeout_s()) u->set_keepalive_timeout_s(5);
+  if (!o->has_min_ping_interval_s()) o->set_min_ping_interval_s(0.5);
 
   auto* g = o->mutable_learning();
   if (!g->has_batch_size()) g->set_batch_size(trainer.vision_batching.batch_size);
@@ -268,6 +275,10 @@ Status ValidateServerOptions(const v1::ServerOptions& o) {
       CheckMin("upstream.max_backoff_s", o.upstream().max_backoff_s(),
                o.upstream().initial_backoff_s()),
       CheckPositive("upstream.forward_interval_s", o.upstream().forward_interval_s()),
+      CheckRange("upstream.keepalive_s", o.upstream().keepalive_s(), 1e-3, kMaxKeepaliveS),
+      CheckRange("upstream.keepalive_timeout_s", o.upstream().keepalive_timeout_s(), 1e-3,
+                 kMaxKeepaliveS),
+      CheckRange("min_ping_interval_s", o.min_ping_interval_s(), 1e-3, kMaxKeepaliveS),
       CheckMin("max_queued_tasks", o.max_queued_tasks(), 1),
       CheckPositive("default_deadline_s", o.default_deadline_s()),
       CheckMin("shutdown_grace_s", o.shutdown_grace_s(), 0),

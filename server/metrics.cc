@@ -122,6 +122,19 @@ class ServerMetrics::Sampler : public prometheus::Collectable {
               1.0, {{"version", version}});
     if (version.empty()) info.metric.clear();
     out.push_back(std::move(info));
+    if (sources_.upstream) {
+      const UpstreamGauges u = sources_.upstream();
+      out.push_back(Gauge("roomcat_follower_upstream_connected",
+                          "1 while the watch stream to the upstream is open (keepalive-checked).",
+                          u.connected ? 1 : 0));
+      out.push_back(Gauge("roomcat_follower_behind",
+                          "1 when the upstream cannot be reached or its active dictionary is "
+                          "not the one served here.",
+                          u.behind ? 1 : 0));
+      out.push_back(Gauge("roomcat_follower_upstream_contact_age_seconds",
+                          "Seconds since the upstream was last reachable (0 while connected).",
+                          u.contact_age_s));
+    }
     return out;
   }
 

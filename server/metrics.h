@@ -13,6 +13,15 @@
 //   roomcat_compute_threads                    gauge
 //   roomcat_active_sessions                    gauge: open Session streams
 //   roomcat_dictionary_info{version}           gauge 1 for the active version
+//
+// and on a follower (upstream_address set; docs/spec.md §12):
+//
+//   roomcat_follower_upstream_connected        gauge 1 while the watch stream is open
+//   roomcat_follower_behind                    gauge 1 when not connected, or the
+//                                              upstream's active version is not ours
+//   roomcat_follower_upstream_contact_age_seconds
+//                                              gauge: 0 while connected, else since
+//                                              the upstream was last reachable
 
 #include <functional>
 #include <memory>
@@ -34,6 +43,13 @@ class Histogram;
 
 namespace roomcat::server {
 
+// A follower's view of its upstream, as the scrape shows it.
+struct UpstreamGauges {
+  bool connected = false;
+  bool behind = false;
+  double contact_age_s = 0;
+};
+
 // What the scrape reads from the running server (called on the exposer's
 // HTTP thread; each must be thread-safe and cheap).
 struct MetricSources {
@@ -42,6 +58,7 @@ struct MetricSources {
   std::function<double()> compute_threads;
   std::function<double()> active_sessions;
   std::function<std::string()> dictionary_version;
+  std::function<UpstreamGauges()> upstream;  // unset on a server that follows none
 };
 
 class ServerMetrics {

@@ -110,6 +110,13 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
   // gRPC sets SO_REUSEPORT by default, which would let a second roomcatd
   // silently share a port with the first.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  // Followers ping their upstream (upstream.keepalive_s) on a watch stream
+  // that carries no data for hours; gRPC's default takes a ping more often
+  // than every 5 minutes, or one without a call, as abuse and ends the
+  // connection with GOAWAY.
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
+                             static_cast<int>(options.min_ping_interval_s() * 1000));
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
   builder.AddListeningPort(options.listen_address(), credentials, &self->port_);
   builder.RegisterService(self->service_.get());
   if (options.reflection()) {
@@ -127,6 +134,13 @@ Result<std::unique_ptr<RoomcatServer>> RoomcatServer::Start(const v1::ServerOpti
         .active_sessions = [server] { return static_cast<double>(server->active_sessions_.load()); },
         .dictionary_version = [server] { return server->registry_->ActiveVersion(); },
     };
+    if (self->follower_) {
+      sources.upstream = [server] {
+        const FollowerStats s = server->follower_->Stats();
+        return UpstreamGauges{
+            .connected = s.connected, .behind = s.behind, .contact_age_s = s.contact_age_s};
+      };
+    }
     RC_ASSIGN_OR_RETURN(self->metrics_, ServerMetrics::Start(options.metrics_address(), sources));
     std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> creators;
     creators.push_back(self->metrics_->NewInterceptorFactory());

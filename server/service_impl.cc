@@ -222,6 +222,15 @@ grpc::ServerUnaryReactor* RoomCategorizerService::GetServerInfo(
   response->set_active_dictionary(context_->ActiveDictionaryVersion());
   response->set_compute_threads(context_->ComputeThreads());
   response->set_upstream_address(context_->UpstreamAddress());
+  if (const Follower* follower = context_->Following()) {
+    const FollowerStats stats = follower->Stats();
+    v1::UpstreamStatus* u = response->mutable_upstream();
+    u->set_connected(stats.connected);
+    u->set_behind(stats.behind);
+    u->set_upstream_active_sha256(stats.upstream_active_sha256);
+    u->set_contact_age_s(stats.contact_age_s);
+    u->set_last_error(stats.last_error);
+  }
   for (const RpcAvailability& r : RpcTable()) {
     (r.live ? response->add_live_rpcs() : response->add_unimplemented_rpcs())->assign(r.name);
   }

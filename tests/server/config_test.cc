@@ -129,6 +129,9 @@ TEST(ConfigTest, OutOfRangeValuesNameTheField) {
        "learning.laser_balance_std_penalty must be in [0, 100], got -1"},
       {"learning { laser_balance_std_penalty: inf }", "learning.laser_balance_std_penalty"},
       {"learning { laser_balance_std_penalty: nan }", "learning.laser_balance_std_penalty"},
+      {"upstream { keepalive_s: 0 }", "upstream.keepalive_s must be in [0.001, 86400], got 0"},
+      {"upstream { keepalive_timeout_s: 1e9 }", "upstream.keepalive_timeout_s"},
+      {"min_ping_interval_s: -1", "min_ping_interval_s"},
   };
   for (const Case& c : cases) {
     auto o = ParseServerOptions(c.text);

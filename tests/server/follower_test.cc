@@ -1,6 +1,8 @@
 // Fleet follow mode with two servers on loopback TCP: a follower imports and
-// activates what its upstream does, survives the upstream restarting, and
-// forwards labelled sessions upstream exactly once.
+// activates what its upstream does, survives the upstream restarting,
+// notices an upstream gone silent (keepalive) and reports itself behind
+// until it has caught up, and forwards labelled sessions upstream exactly
+// once.
 
 #include <chrono>
 #include <functional>
@@ -14,7 +16,9 @@
 #include "storage/schema.h"
 #include "storage/sha256.h"
 #include "storage/training_store.h"
+#include "tests/server/metrics_scrape.h"
 #include "tests/server/server_testing.h"
+#include "tests/server/tcp_blackhole.h"
 #include "tests/testing/temp_dir.h"
 
 namespace roomcat::server {
@@ -22,6 +26,9 @@ namespace {
 
 using ::roomcat::servertest::DictionaryBytes;
 using ::roomcat::servertest::LabelledSession;
+using ::roomcat::servertest::Scrape;
+using ::roomcat::servertest::TcpBlackhole;
+using ::roomcat::servertest::Value;
 using ::roomcat::testing::TempDir;
 
 constexpr char kUpstreamTokens[] =
@@ -39,10 +46,12 @@ v1::ServerOptions Upstream(const std::filesystem::path& db, int port = 0,
 }
 
 v1::ServerOptions Follower(const std::filesystem::path& db, const std::string& upstream,
-                           const std::string& token = "") {
+                           const std::string& token = "",
+                           const std::string& upstream_extra = "") {
   auto o = ParseServerOptions(
       "listen_address: \"127.0.0.1:0\"\ncompute_threads: 1\n"
-      "upstream { initial_backoff_s: 0.05 max_backoff_s: 0.5 forward_interval_s: 0.2 }\n");
+      "upstream { initial_backoff_s: 0.05 max_backoff_s: 0.5 forward_interval_s: 0.2 " +
+      upstream_extra + " }\n");
   EXPECT_TRUE(o.ok()) << o.status().ToString();
   o->set_database_path(db.string());
   o->set_upstream_address(upstream);
@@ -194,6 +203,124 @@ TEST(FollowerTest, WithoutTheUpstreamTokenNothingIsForwardedAndTheErrorSaysWhy) 
   })) << (*follower)->follower()->Stats().last_error;
   EXPECT_EQ((*follower)->follower()->Stats().forwarded, 0);
   EXPECT_TRUE(StoredSessionIds(dir / "upstream.db").empty());
+}
+
+// Pings every 0.2 s, an unanswered one gives up after 0.5 s; the upstream
+// must accept that rate.
+constexpr char kFastKeepalive[] = "keepalive_s: 0.2 keepalive_timeout_s: 0.5";
+constexpr char kAcceptsFastPings[] = "min_ping_interval_s: 0.05\n";
+
+v1::UpstreamStatus UpstreamStatusOf(RoomcatServer& server) {
+  auto info = ClientOf(server).GetServerInfo();
+  EXPECT_TRUE(info.ok()) << info.status().ToString();
+  return info.ok() ? info->upstream() : v1::UpstreamStatus();
+}
+
+TEST(FollowerTest, ReportsItselfBehindWhenTheUpstreamGoesSilentAndCatchesUpWhenItReturns) {
+  TempDir dir;
+  auto upstream = RoomcatServer::Start(Upstream(dir / "upstream.db", 0, kAcceptsFastPings));
+  ASSERT_TRUE(upstream.ok()) << upstream.status().ToString();
+  const std::string a = DictionaryBytes(6, 1), b = DictionaryBytes(6, 2);
+  ASSERT_TRUE(ClientOf(**upstream).ImportDictionary(a, {}).ok());
+  ASSERT_TRUE(ClientOf(**upstream).ActivateDictionary("v1").ok());
+  TcpBlackhole link((*upstream)->port());
+  // max_backoff_s far beyond the test: an unreachable upstream is retried
+  // every keepalive_s whatever the backoff grew to while it was cut off.
+  auto options = Follower(dir / "follower.db", link.address(), "", kFastKeepalive);
+  options.mutable_upstream()->set_max_backoff_s(600);
+  options.set_metrics_address("127.0.0.1:0");
+  auto follower = RoomcatServer::Start(options);
+  ASSERT_TRUE(follower.ok()) << follower.status().ToString();
+  auto* f = (*follower)->follower();
+  const int metrics = (*follower)->metrics_port();
+  ASSERT_TRUE(Eventually([&] { return !f->Stats().behind; })) << f->Stats().last_error;
+  EXPECT_EQ(ActiveSha(**follower), storage::Sha256Hex(a));
+  std::string text = Scrape(metrics);
+  EXPECT_EQ(Value(text, "roomcat_follower_upstream_connected"), 1) << text;
+  EXPECT_EQ(Value(text, "roomcat_follower_behind"), 0) << text;
+  EXPECT_EQ(Value(text, "roomcat_follower_upstream_contact_age_seconds"), 0) << text;
+  EXPECT_TRUE(UpstreamStatusOf(**follower).connected());
+  EXPECT_EQ(UpstreamStatusOf(**follower).upstream_active_sha256(), storage::Sha256Hex(a));
+
+  // The link goes silent, no reset: only keepalive can tell the quiet watch
+  // stream from a dead one.
+  link.Cut();
+  EXPECT_TRUE(Eventually([&] { return !f->Stats().connected; }))
+      << "the watch never noticed the silent upstream";
+  text = Scrape(metrics);
+  EXPECT_EQ(Value(text, "roomcat_follower_upstream_connected"), 0) << text;
+  EXPECT_EQ(Value(text, "roomcat_follower_behind"), 1) << text;
+  EXPECT_GE(Value(text, "roomcat_follower_upstream_contact_age_seconds"), 0) << text;
+  const v1::UpstreamStatus cut = UpstreamStatusOf(**follower);
+  EXPECT_FALSE(cut.connected());
+  EXPECT_TRUE(cut.behind());
+  EXPECT_NE(cut.last_error(), "");
+  // It keeps serving what it has (by design: docs/spec.md §12).
+  EXPECT_EQ(ActiveSha(**follower), storage::Sha256Hex(a));
+  auto health = ClientOf(**follower).Health();
+  ASSERT_TRUE(health.ok());
+  EXPECT_EQ(health->categorizer, grpc::health::v1::HealthCheckResponse::SERVING);
+
+  // The upstream moves on meanwhile; once the link is back the follower
+  // reconnects and catches up.
+  ASSERT_TRUE(ClientOf(**upstream).ImportDictionary(b, {}).ok());
+  ASSERT_TRUE(ClientOf(**upstream).ActivateDictionary("v2").ok());
+  EXPECT_TRUE(f->Stats().behind);
+  link.Heal();
+  EXPECT_TRUE(Eventually([&] { return ActiveSha(**follower) == storage::Sha256Hex(b); }))
+      << f->Stats().last_error;
+  EXPECT_TRUE(Eventually([&] { return !f->Stats().behind; })) << f->Stats().last_error;
+  EXPECT_GE(f->Stats().connections, 2);
+  text = Scrape(metrics);
+  EXPECT_EQ(Value(text, "roomcat_follower_upstream_connected"), 1) << text;
+  EXPECT_EQ(Value(text, "roomcat_follower_behind"), 0) << text;
+  EXPECT_EQ(UpstreamStatusOf(**follower).upstream_active_sha256(), storage::Sha256Hex(b));
+}
+
+TEST(FollowerTest, IsBehindWhileTheUpstreamIsActiveOnAVersionItHasNotTaken) {
+  TempDir dir;
+  auto upstream = RoomcatServer::Start(Upstream(dir / "upstream.db"));
+  ASSERT_TRUE(upstream.ok());
+  // Connected, nothing active anywhere: nothing to catch up on.
+  auto follower = RoomcatServer::Start(Follower(dir / "follower.db", (*upstream)->address()));
+  ASSERT_TRUE(follower.ok());
+  auto* f = (*follower)->follower();
+  ASSERT_TRUE(Eventually([&] { return f->Stats().connected; })) << f->Stats().last_error;
+  EXPECT_FALSE(f->Stats().behind);
+  EXPECT_FALSE(UpstreamStatusOf(**follower).behind());
+  // A standalone server has no upstream status at all.
+  auto info = ClientOf(**upstream).GetServerInfo();
+  ASSERT_TRUE(info.ok());
+  EXPECT_FALSE(info->has_upstream());
+  // The upstream's active version is the follower's once it has taken it.
+  const std::string a = DictionaryBytes(6, 1);
+  ASSERT_TRUE(ClientOf(**upstream).ImportDictionary(a, {}).ok());
+  ASSERT_TRUE(ClientOf(**upstream).ActivateDictionary("v1").ok());
+  EXPECT_TRUE(Eventually([&] { return ActiveSha(**follower) == storage::Sha256Hex(a); }));
+  EXPECT_TRUE(Eventually([&] { return !f->Stats().behind; }));
+  EXPECT_EQ(f->Stats().upstream_active_sha256, storage::Sha256Hex(a));
+}
+
+TEST(FollowerTest, AnUpstreamThatAcceptsItsPingRateKeepsOneWatchStream) {
+  TempDir dir;
+  // Two upstreams: one accepts pings every 0.05 s, one (min_ping_interval_s
+  // 60) takes the follower's 0.2 s pings as abuse and ends its connection.
+  auto lenient = RoomcatServer::Start(Upstream(dir / "lenient.db", 0, kAcceptsFastPings));
+  auto strict = RoomcatServer::Start(Upstream(dir / "strict.db", 0, "min_ping_interval_s: 60\n"));
+  ASSERT_TRUE(lenient.ok() && strict.ok());
+  auto kept = RoomcatServer::Start(
+      Follower(dir / "kept.db", (*lenient)->address(), "", kFastKeepalive));
+  auto refused = RoomcatServer::Start(
+      Follower(dir / "refused.db", (*strict)->address(), "", kFastKeepalive));
+  ASSERT_TRUE(kept.ok() && refused.ok());
+  // The strict upstream's GOAWAYs show the pings are flowing (gRPC doubles
+  // the follower's ping interval after each); over the same time the
+  // lenient upstream keeps the first stream.
+  EXPECT_TRUE(Eventually([&] { return (*refused)->follower()->Stats().connections >= 3; }))
+      << (*refused)->follower()->Stats().last_error;
+  EXPECT_EQ((*kept)->follower()->Stats().connections, 1)
+      << (*kept)->follower()->Stats().last_error;
+  EXPECT_TRUE((*kept)->follower()->Stats().connected);
 }
 
 }  // namespace

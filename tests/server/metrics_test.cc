@@ -1,11 +1,5 @@
 // The Prometheus endpoint: scraped over real HTTP, as Prometheus would.
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
-#include <regex>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -13,12 +7,15 @@
 #include "client/roomcat_client.h"
 #include "server/config.h"
 #include "server/server.h"
+#include "tests/server/metrics_scrape.h"
 #include "tests/server/server_testing.h"
 #include "tests/testing/temp_dir.h"
 
 namespace roomcat::server {
 namespace {
 
+using ::roomcat::servertest::Scrape;
+using ::roomcat::servertest::Value;
 using ::roomcat::testing::TempDir;
 
 v1::ServerOptions MetricsOptions(const TempDir& dir, const std::string& metrics_address) {
@@ -27,36 +24,6 @@ v1::ServerOptions MetricsOptions(const TempDir& dir, const std::string& metrics_
   o->set_database_path((dir / "roomcat.db").string());
   o->set_metrics_address(metrics_address);
   return *o;
-}
-
-// GET /metrics from 127.0.0.1:port; the whole response (headers + body).
-std::string Scrape(int port) {
-  const int fd = socket(AF_INET, SOCK_STREAM, 0);
-  EXPECT_GE(fd, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) {
-    close(fd);
-    ADD_FAILURE() << "cannot connect to the metrics port " << port;
-    return "";
-  }
-  const std::string request = "GET /metrics HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
-  EXPECT_EQ(write(fd, request.data(), request.size()), static_cast<ssize_t>(request.size()));
-  std::string response;
-  char buffer[4096];
-  for (ssize_t n; (n = read(fd, buffer, sizeof(buffer))) > 0;) response.append(buffer, n);
-  close(fd);
-  return response;
-}
-
-double Value(const std::string& text, const std::string& series) {
-  // "series value" at the start of a line; the series is matched literally.
-  const std::string escaped = std::regex_replace(series, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)");
-  std::smatch m;
-  if (!std::regex_search(text, m, std::regex("(^|\\n)" + escaped + " ([0-9.e+-]+)"))) return -1;
-  return std::stod(m[2]);
 }
 
 TEST(MetricsTest, CallsAreCountedByMethodAndCodeAndGaugesAreSampled) {
@@ -88,6 +55,8 @@ TEST(MetricsTest, CallsAreCountedByMethodAndCodeAndGaugesAreSampled) {
   EXPECT_EQ(Value(text, "roomcat_compute_queue_depth"), 0) << text;
   // No dictionary is active: no version series at all.
   EXPECT_EQ(text.find("roomcat_dictionary_info{"), std::string::npos) << text;
+  // A server that follows no upstream has no follower series.
+  EXPECT_EQ(text.find("roomcat_follower_"), std::string::npos) << text;
 }
 
 // Scrapes until `series` has a value (the status of a call that ended on
