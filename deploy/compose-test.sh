@@ -6,8 +6,11 @@
 #      over both replicas' published ports, --attempts) streams it again to
 #      the other one and gets the registry's answer;
 #   2. docker network disconnect of a replica while the registry retrains:
-#      it keeps serving the old version; after docker network connect it
-#      serves the new one (seconds measured);
+#      its keepalive notices the cut and it reports itself behind
+#      (roomcat_follower_behind 1, upstream_connected 0; seconds measured)
+#      while it keeps serving the old version with health SERVING; after
+#      docker network connect it serves the new one (seconds measured) and
+#      is no longer behind;
 #   3. the registry stopped: the replicas keep serving; a replica started
 #      meanwhile serves nothing (NOT_SERVING) until the registry returns;
 #      started again on its volume: every version is still there and the
@@ -38,6 +41,15 @@ docker image inspect "$image" >/dev/null 2>&1 \
 
 project=roomcat-fleet-$$
 work=$(mktemp -d "${TMPDIR:-/tmp}/roomcat-compose.XXXXXX")
+# The replicas' config: deploy/k8s/replica.conf plus Prometheus on each
+# container's loopback, read through docker exec (reachable while the
+# container is cut from the fleet network). The container's uid reads it.
+metrics_port=9464
+mkdir -m 755 "$work/conf"
+{ cat deploy/k8s/replica.conf; echo "metrics_address: \"127.0.0.1:$metrics_port\""; } \
+  >"$work/conf/replica.conf"
+chmod 644 "$work/conf/replica.conf"
+export ROOMCAT_REPLICA_CONF=$work/conf/replica.conf
 compose() { docker-compose -f deploy/compose.yaml -p "$project" "$@"; }
 client=""
 cleanup() {
@@ -80,6 +92,14 @@ inside_sha() { inside "$1" dict show 2>/dev/null | awk '/^sha256/ { print $2 }';
 has_sha() { [ "$(active_sha "$1")" = "$2" ]; }
 inside_has_sha() { [ "$(inside_sha "$1")" = "$2" ]; }
 serving() { "$roomcat" --server "$(port "$1")" --deadline 2 health 2>/dev/null | grep -q '^categorizer *SERVING'; }
+# metric SERVICE NAME: the value of gauge NAME in SERVICE's /metrics, read
+# inside its container (bash's /dev/tcp: the image has no HTTP client).
+metric() {
+  docker exec "$(cid "$1")" bash -c "exec 3<>/dev/tcp/127.0.0.1/$metrics_port &&
+    printf 'GET /metrics HTTP/1.0\r\nHost: localhost\r\n\r\n' >&3 && cat <&3" 2>/dev/null \
+    | awk -v n="$2" '$1 == n { print $2 + 0 }'
+}
+behind_is() { [ "$(metric "$1" roomcat_follower_behind)" = "$2" ]; }
 
 log "a dataset and a first dictionary (laser only)"
 "$roomcat" dataset build --preset procedural --seed 1 --rooms-per-category 6 --images none \
@@ -144,21 +164,32 @@ log "   $serving_replica restarted, follows the registry again"
 log "2/3 replica2 cut from the fleet network while the registry retrains"
 network=$(docker inspect -f '{{range $k, $v := .NetworkSettings.Networks}}{{$k}} {{end}}' "$(cid replica2)" | awk '{ print $1 }')
 rc registry upload --dataset "$work/ds" --test-every 3 >/dev/null || fail "upload to the registry"
+behind_is replica2 0 || fail "replica2, connected and on the registry's version, reports itself behind"
 docker network disconnect "$network" "$(cid replica2)"
 t_cut=$(now)
+# Nothing changed upstream yet: only keepalive can tell the cut.
+wait_for 60 behind_is replica2 1 || fail "replica2, cut off, never reported itself behind"
+noticed=$(secs "$t_cut" "$(now)")
+[ "$(metric replica2 roomcat_follower_upstream_connected)" = 0 ] \
+  || fail "replica2, cut off and behind, reports its upstream connected"
+log "   replica2 reports itself behind ${noticed} s after the cut (roomcat_follower_behind 1, upstream_connected 0)"
 rc registry retrain --from-scratch --activate >"$work/retrain.txt" || fail "retrain on the registry"
 sha2=$(active_sha registry)
 [ -n "$sha2" ] && [ "$sha2" != "$sha1" ] || fail "the retrain made no new active version"
 wait_for 60 has_sha replica1 "$sha2" || fail "replica1 (connected) did not follow the retrain"
 inside_has_sha replica2 "$sha1" || fail "replica2, cut off, no longer serves the old version"
 inside replica2 health | grep -q '^categorizer *SERVING' || fail "replica2, cut off, stopped serving"
-log "   cut off for $(secs "$t_cut" "$(now)") s: replica2 serves the old version (${sha1:0:12}), replica1 the new (${sha2:0:12})"
+behind_is replica2 1 || fail "replica2, cut off, no longer reports itself behind"
+behind_is replica1 0 || fail "replica1 took the new version but reports itself behind"
+age=$(metric replica2 roomcat_follower_upstream_contact_age_seconds)
+log "   cut off for $(secs "$t_cut" "$(now)") s: replica2 serves the old version (${sha1:0:12}), SERVING and behind (last contact ${age} s ago), replica1 the new (${sha2:0:12})"
 docker network connect "$network" "$(cid replica2)"
 t_heal=$(now)
 wait_for 120 inside_has_sha replica2 "$sha2" || fail "replica2 did not catch up within 120 s of the reconnection"
 catchup=$(secs "$t_heal" "$(now)")
 log "   reconnected: replica2 serves the new version ${catchup} s later (load $(cut -d' ' -f1-3 /proc/loadavg))"
 wait_for 30 has_sha replica2 "$sha2" || fail "replica2's published port does not answer after the reconnection"
+wait_for 30 behind_is replica2 0 || fail "replica2 caught up but still reports itself behind"
 
 log "3/3 the registry stopped: the replicas keep serving; started again on its volume"
 rc registry dict list | grep '^v' >"$work/versions.before"
@@ -192,4 +223,4 @@ wait_for 90 inside_has_sha replica3 "$sha1" || fail "replica3 did not follow the
 inside replica3 health | grep -q '^categorizer *SERVING' || fail "replica3 not SERVING once the registry returned"
 log "   replica3 took the registry's versions once it returned: SERVING"
 log "   registry restarted on its volume: $(wc -l <"$work/versions.after") versions, nothing lost; both replicas followed its next activation"
-log "PASS: $kill_note; partition -> old version served, caught up ${catchup} s after the reconnection; registry down -> replicas serve, a new replica waits NOT_SERVING, restart loses nothing"
+log "PASS: $kill_note; partition -> behind after ${noticed} s, old version served, caught up ${catchup} s after the reconnection; registry down -> replicas serve, a new replica waits NOT_SERVING, restart loses nothing"

@@ -25,6 +25,8 @@
 #   use the replicas, operators the registry.
 # - security: uid 10001, read-only root, /tmp a tmpfs, no capabilities, as the
 #   pods' securityContext.
+# - ROOMCAT_REPLICA_CONF overrides the replicas' config file (compose-test
+#   adds a metrics_address to replica.conf to read roomcat_follower_behind).
 # deploy/compose-test.sh runs the fleet's faults against this file.
 
 x-roomcatd: &roomcatd
@@ -67,7 +69,7 @@ services:
     <<: *roomcatd
     command: ["--config", "/etc/roomcat/replica.conf"]
     volumes:
-      - ./k8s/replica.conf:/etc/roomcat/replica.conf:ro
+      - ${ROOMCAT_REPLICA_CONF:-./k8s/replica.conf}:/etc/roomcat/replica.conf:ro
     networks:
       - fleet
     ports:
