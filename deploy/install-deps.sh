@@ -3,8 +3,9 @@
 # Idempotent: packages already installed are left alone. Must run as root (or
 # with sudo available). Fails loudly, naming the package, if one is missing.
 # Extra arguments are more packages to install the same way (deploy/fuzz.sh,
-# deploy/sanitize.sh: clang and its sanitizer runtimes).
-#   deploy/install-deps.sh [PACKAGE...]
+# deploy/sanitize.sh: clang and its sanitizer runtimes). --ros adds Debian's
+# ROS 1 packages the bridge node and its end-to-end test need (client/ros/).
+#   deploy/install-deps.sh [--ros] [PACKAGE...]
 set -euo pipefail
 
 PACKAGES=(
@@ -25,6 +26,19 @@ PACKAGES=(
   python3-grpcio python3-protobuf
 )
 
+# ROS 1 (Noetic-era, as Debian 12 ships it): roscpp, the message headers,
+# gencpp for roomcat_msgs, and roscore + rosbag play for the end-to-end test.
+ROS_PACKAGES=(
+  libroscpp-dev libsensor-msgs-dev libnav-msgs-dev libtf2-msgs-dev libtf2-ros-dev
+  libstd-srvs-dev libdiagnostic-msgs-dev libstd-msgs-dev
+  ros-message-generation catkin python3-genmsg python3-gencpp ros-std-msgs
+  ros-core
+)
+
+if [ "${1:-}" = --ros ]; then
+  shift
+  PACKAGES+=("${ROS_PACKAGES[@]}")
+fi
 PACKAGES+=("$@")
 
 log() { echo "[install-deps] $*"; }

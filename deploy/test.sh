@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The test command of the README: installs dependencies if missing, builds
+# The test command of the README: installs dependencies if missing (ROS 1
+# included: deploy/install-deps.sh --ros), builds
 # roomcat (tests and benchmark programs) in build/, runs the whole suite and
 # the fleet fault test and the container image test.
 # Tests that need ../shared/data skip with a message when it is absent.
@@ -7,6 +8,9 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
+# ROS 1 too, so the bridge node (client/ros) is built and its end-to-end
+# test runs (without it the test skips).
+bash deploy/install-deps.sh --ros
 bash deploy/build.sh -DROOMCAT_BUILD_TESTS=ON -DROOMCAT_BUILD_BENCHMARKS=ON \
   -DROOMCAT_WERROR="${ROOMCAT_WERROR:-OFF}"
 
