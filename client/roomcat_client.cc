@@ -284,10 +284,9 @@ void SensorMessages(const v1::RecordedSession& session, std::vector<v1::SessionR
   }
 }
 
-// Image i's chunks.
-void ImageMessages(const v1::RecordedSession& session, int i, uint32_t image_chunk_bytes,
-                   std::vector<v1::SessionRequest>* out) {
-  v1::Image meta = session.images(i);
+// An image's chunks: metadata and size on the first.
+void ImageChunks(v1::Image meta, const std::string& image_id, uint32_t image_chunk_bytes,
+                 std::vector<v1::SessionRequest>* out) {
   std::string bytes =
       meta.has_raw() ? std::move(*meta.mutable_raw()->mutable_data())
                      : std::move(*meta.mutable_encoded()->mutable_data());
@@ -296,7 +295,7 @@ void ImageMessages(const v1::RecordedSession& session, int i, uint32_t image_chu
   do {
     v1::SessionRequest r;
     auto* c = r.mutable_image_chunk();
-    c->set_image_id("img" + std::to_string(i));
+    c->set_image_id(image_id);
     c->set_offset(offset);
     if (offset == 0) {
       *c->mutable_metadata() = meta;
@@ -308,6 +307,12 @@ void ImageMessages(const v1::RecordedSession& session, int i, uint32_t image_chu
     c->set_last(offset >= bytes.size());
     out->push_back(std::move(r));
   } while (offset < bytes.size());
+}
+
+// Image i's chunks.
+void ImageMessages(const v1::RecordedSession& session, int i, uint32_t image_chunk_bytes,
+                   std::vector<v1::SessionRequest>* out) {
+  ImageChunks(session.images(i), "img" + std::to_string(i), image_chunk_bytes, out);
 }
 
 v1::SessionRequest StartMessage(const v1::RecordedSession& session) {
@@ -469,6 +474,88 @@ Result<ScheduledAnswer> RoomcatClient::StreamScheduled(
   result.end_sent_s = std::chrono::duration<double>(end_at - t0).count();
   result.end_to_answer_s = std::chrono::duration<double>(final_at - end_at).count();
   return result;
+}
+
+struct SessionWriter::Impl {
+  const RoomcatClient* client = nullptr;
+  RoomcatClient::Context ctx;
+  std::unique_ptr<grpc::ClientReaderWriter<v1::SessionRequest, v1::SessionUpdate>> stream;
+  std::function<void(const v1::SessionUpdate&)> on_update;
+  std::optional<v1::Categorization> final_answer;  // written by reader, read after its join
+  std::thread reader;
+  bool writes_done = false;
+  bool finished = false;
+
+  void Read() {
+    v1::SessionUpdate u;
+    while (stream->Read(&u)) {
+      if (on_update) on_update(u);
+      if (u.has_final()) final_answer = u.final();
+    }
+  }
+};
+
+SessionWriter::SessionWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+SessionWriter::~SessionWriter() {
+  if (!impl_->finished) {
+    impl_->ctx->TryCancel();
+    if (impl_->reader.joinable()) impl_->reader.join();
+    impl_->stream->Finish();
+  }
+}
+
+bool SessionWriter::Write(const v1::SessionRequest& message) {
+  if (impl_->writes_done) return false;
+  return impl_->stream->Write(message);
+}
+
+bool SessionWriter::WriteImage(const std::string& image_id, const v1::Image& image,
+                               uint32_t image_chunk_bytes) {
+  if (image_chunk_bytes == 0) return false;
+  std::vector<v1::SessionRequest> chunks;
+  ImageChunks(image, image_id, image_chunk_bytes, &chunks);
+  for (const auto& c : chunks) {
+    if (!Write(c)) return false;
+  }
+  return true;
+}
+
+void SessionWriter::Cancel() { impl_->ctx->TryCancel(); }
+
+Result<v1::Categorization> SessionWriter::Finish() {
+  if (impl_->finished) return FailedPreconditionError("the session was already finished");
+  if (!impl_->writes_done) {
+    impl_->stream->Write(EndMessage());  // a refusal shows in the status below
+    impl_->stream->WritesDone();
+    impl_->writes_done = true;
+  }
+  impl_->reader.join();
+  const grpc::Status st = impl_->stream->Finish();
+  impl_->finished = true;
+  if (!st.ok()) return impl_->client->CallError(st, "Session");
+  if (!impl_->final_answer) return InternalError("the session ended without a final answer");
+  return *impl_->final_answer;
+}
+
+Result<std::unique_ptr<SessionWriter>> RoomcatClient::OpenSession(
+    const v1::SessionStart& start, std::function<void(const v1::SessionUpdate&)> on_update) {
+  auto impl = std::make_unique<SessionWriter::Impl>();
+  impl->client = this;
+  impl->ctx = NewContext(/*long_call=*/true);
+  impl->on_update = std::move(on_update);
+  impl->stream = stub_->Session(impl->ctx.get());
+  SessionWriter::Impl* raw = impl.get();
+  impl->reader = std::thread([raw] { raw->Read(); });
+  std::unique_ptr<SessionWriter> writer(new SessionWriter(std::move(impl)));
+  v1::SessionRequest r;
+  *r.mutable_start() = start;
+  if (!writer->Write(r)) {
+    // The stream ended before `start` went out: Finish says why.
+    auto answer = writer->Finish();
+    return answer.ok() ? InternalError("the session ended at its start") : answer.status();
+  }
+  return writer;
 }
 
 Result<v1::UploadSessionResponse> RoomcatClient::UploadSession(

@@ -86,6 +86,39 @@ struct ScheduledAnswer {
   int progress_updates = 0;    // progressive answers before the final
 };
 
+class RoomcatClient;
+
+// A Session stream written message by message, for a robot that streams a
+// room as it drives (the ROS bridge, client/ros/): RoomcatClient::OpenSession
+// sends `start`, each Write one message (one write in flight: it blocks
+// until gRPC takes the message), Finish sends `end`, half-closes and returns
+// the final answer. One writer thread; `on_update` runs on the stream's
+// reader thread. The client that opened it must outlive it.
+class SessionWriter {
+ public:
+  ~SessionWriter();  // cancels a stream that was not finished
+  SessionWriter(const SessionWriter&) = delete;
+  SessionWriter& operator=(const SessionWriter&) = delete;
+
+  // False once the stream has ended (the server refused a message or went
+  // away): Finish says why.
+  bool Write(const v1::SessionRequest& message);
+  // An image in chunks under `image_id` (unique within the session).
+  bool WriteImage(const std::string& image_id, const v1::Image& image,
+                  uint32_t image_chunk_bytes = 64 << 10);
+  // `end`, the half-close, then the final answer or why there is none
+  // ("cannot reach roomcatd at ..." UNAVAILABLE when the server went away).
+  Result<v1::Categorization> Finish();
+  // Ends the stream from any thread; Finish then returns CANCELLED.
+  void Cancel();
+
+ private:
+  friend class RoomcatClient;
+  struct Impl;
+  explicit SessionWriter(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
 class RoomcatClient {
  public:
   static Result<std::unique_ptr<RoomcatClient>> Connect(const ClientOptions& options);
@@ -135,6 +168,13 @@ class RoomcatClient {
   Result<ScheduledAnswer> StreamScheduled(
       const SessionSchedule& schedule,
       const std::function<void(const v1::SessionUpdate&)>& on_update = nullptr);
+  // Opens a Session stream and sends `start`; the rest is written as it
+  // comes (SessionWriter). The deadline is the long-call one (0: none, for a
+  // visit of unknown length). No retry: the caller owns the messages and
+  // replays them on a new stream if it wants one.
+  Result<std::unique_ptr<SessionWriter>> OpenSession(
+      const v1::SessionStart& start,
+      std::function<void(const v1::SessionUpdate&)> on_update = nullptr);
   // The one-shot RPC.
   Result<v1::Categorization> Categorize(const v1::RecordedSession& session);
   // Uploads a labelled session (start.category set) for training.
@@ -174,6 +214,8 @@ class RoomcatClient {
       const std::vector<v1::SessionRequest>& out,
       const std::function<void(const v1::SessionUpdate&)>& on_update,
       const std::function<void(int, int)>& on_sent);
+
+  friend class SessionWriter;
 
   ClientOptions options_;
   std::shared_ptr<grpc::Channel> channel_;
