@@ -63,3 +63,7 @@ if(TARGET roomcat_core_sim AND TARGET roomcat_core_sensor)
   target_compile_definitions(roomcat_cli_load PRIVATE ROOMCAT_LOAD_DATASET=1)
 endif()
 target_link_libraries(roomcat PRIVATE roomcat_cli_load)
+# The ROS 1 bridge node, when ROS is installed (client/ros/README.md).
+if(TARGET roomcat_core_rosbag)
+  add_subdirectory(ros)
+endif()

@@ -47,3 +47,5 @@ if(TARGET roomcat_cli_rosbag AND TARGET roomcat_testing_rooms)
       ROOMCAT_BIN="$<TARGET_FILE:roomcat>")
   add_dependencies(roomcat_rosbag_command_test roomcatd roomcat)
 endif()
+# The ROS 1 bridge node (issue 26): skipped, saying why, without ROS.
+add_subdirectory(ros)
