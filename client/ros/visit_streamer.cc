@@ -329,8 +329,12 @@ void VisitStreamer::Failed(const Status& status) {
     stats_.state = a.retrying ? "retrying" : "idle";
     if (a.retrying) ++stats_.retries;
   }
+  if (!a.retrying) {
+    // Closed before it is said: whoever hears the answer may start the next room.
+    CloseVisit(/*failed=*/true);
+    return Publish(std::move(a));
+  }
   Publish(a);
-  if (!a.retrying) return CloseVisit(/*failed=*/true);
   const double backoff =
       std::min(options_.max_backoff_s, options_.retry_backoff_s * visit_->attempt);
   ++visit_->attempt;
@@ -350,8 +354,8 @@ void VisitStreamer::FinishVisit() {
   a.categorization = std::move(*answer);
   a.end_to_answer_ms = std::chrono::duration<double, std::milli>(Clock::now() - end_at).count();
   visit_->writer.reset();
-  Publish(std::move(a));
   CloseVisit(/*failed=*/false);
+  Publish(std::move(a));
 }
 
 void VisitStreamer::CloseVisit(bool failed) {
