@@ -31,7 +31,7 @@ PACKAGES=(
 ROS_PACKAGES=(
   libroscpp-dev libsensor-msgs-dev libnav-msgs-dev libtf2-msgs-dev libtf2-ros-dev
   libstd-srvs-dev libdiagnostic-msgs-dev libstd-msgs-dev
-  ros-message-generation catkin python3-genmsg python3-gencpp ros-std-msgs
+  ros-message-generation catkin python3-genmsg python3-gencpp ros-std-msgs python3-std-srvs
   ros-core
 )
 
