@@ -66,3 +66,8 @@ target_link_libraries(roomcat PRIVATE roomcat_cli_load)
 
 # The Python client over the generated stubs (client/python/README.md).
 add_subdirectory(python)
+
+# The ROS 1 bridge node, when ROS is installed (client/ros/README.md).
+if(TARGET roomcat_core_rosbag)
+  add_subdirectory(ros)
+endif()
