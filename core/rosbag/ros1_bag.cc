@@ -321,6 +321,10 @@ Status Ros1BagWriter::Write(const std::string& topic, int64_t time_ns, std::stri
   const auto it = connections_.find(topic);
   if (it == connections_.end()) return FailedPreconditionError("topic " + topic + " not added");
   if (time_ns < 0) return InvalidArgumentError("ROS 1 bags cannot hold negative times");
+  // ROS 1 reads time 0 as "no time": `rosbag play` skips such an index entry
+  // ("contains invalid time"), and a simulated room starts at stamp 0. The
+  // record is timed 1 ns later; the message's own header stamp is untouched.
+  time_ns = std::max<int64_t>(time_ns, 1);
   it->second.index.emplace_back(time_ns, static_cast<uint32_t>(messages_.size()));
   std::string header;
   PutField(&header, "conn", U32Bytes(it->second.id));

@@ -63,6 +63,31 @@ TEST(Ros1BagTest, WrittenBagListsItsTopicsAndReplaysMessagesInTimeOrder) {
   EXPECT_EQ(scans, 30);
 }
 
+// ROS 1 reads bag time 0 as "no time" (`rosbag play` skips such a message),
+// and simulated rooms start at stamp 0: such a record is timed 1 ns, its
+// message bytes (with their own header stamp) unchanged.
+TEST(Ros1BagTest, AMessageAtTimeZeroIsRecordedAtOneNanosecond) {
+  roomcat::testing::TempDir dir;
+  const fs::path bag = dir / "zero.bag";
+  {
+    auto w = Ros1BagWriter::Create(bag);
+    ASSERT_TRUE(w.ok());
+    ASSERT_TRUE((*w)->AddTopic("/x", "std_msgs/String").ok());
+    ASSERT_TRUE((*w)->Write("/x", 0, "first").ok());
+    ASSERT_TRUE((*w)->Write("/x", 5, "second").ok());
+    ASSERT_TRUE((*w)->Close().ok());
+  }
+  auto r = Ros1BagReader::Open(bag);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  std::vector<std::pair<int64_t, std::string>> seen;
+  ASSERT_TRUE((*r)->ForEach({"/x"}, [&](const BagMessage& m) {
+                  seen.emplace_back(m.time_ns, std::string(m.data));
+                  return Status::Ok();
+                }).ok());
+  const std::vector<std::pair<int64_t, std::string>> expected = {{1, "first"}, {5, "second"}};
+  EXPECT_EQ(seen, expected);
+}
+
 TEST(Ros1BagTest, TheLegacyFormatIsRefusedNamingItsVersion) {
   roomcat::testing::TempDir dir;
   WriteAll(dir / "old.bag", std::string("#ROSRECORD V1.2\n") + std::string(64, '\0'));
