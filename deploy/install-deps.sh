@@ -26,6 +26,8 @@ PACKAGES=(
   python3-grpcio python3-protobuf
   # the Python client (client/python): rooms as numpy arrays
   python3-numpy
+  # deploy/check-k8s.py reads the rendered manifests and compose.yaml
+  python3-yaml
 )
 
 # ROS 1 (Noetic-era, as Debian 12 ships it): roscpp, the message headers,

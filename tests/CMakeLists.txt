@@ -55,6 +55,11 @@ if(ROOMCAT_BUILD_TESTS)
   set_tests_properties(repo_markdown_links PROPERTIES SKIP_RETURN_CODE 77)
   add_test(NAME repo_markdown_links_self_test
            COMMAND ${ROOMCAT_PYTHON} ${PROJECT_SOURCE_DIR}/deploy/check-links.py --self-test)
+  # The Kubernetes manifests render (kubectl kustomize) and run what
+  # deploy/compose.yaml runs: image, config files, probes (77: no kubectl).
+  add_test(NAME deploy_k8s_manifests
+           COMMAND ${ROOMCAT_PYTHON} ${PROJECT_SOURCE_DIR}/deploy/check-k8s.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(deploy_k8s_manifests PROPERTIES SKIP_RETURN_CODE 77)
   add_test(NAME install_prefix
            COMMAND bash ${PROJECT_SOURCE_DIR}/deploy/check-install.sh ${PROJECT_BINARY_DIR})
 endif()
