@@ -9,6 +9,10 @@
 #
 #   tests/bench/overload_measure.sh [BUILD_DIR] [ROOM]      (defaults: build, ki-003)
 #
+# OVERLOAD_WAVES (default "8 32 64 64 64") and OVERLOAD_DEADLINE_S (default
+# 35) change the waves, e.g. to load the server's memory on a machine too
+# busy for 35 s deadlines to admit anything.
+#
 # Loopback only; bounded (five waves). Not part of the test command: the
 # figures go to tests/bench/RESULTS.md with the machine's load.
 set -euo pipefail
@@ -46,9 +50,9 @@ echo "[overload] $room alone:"
 rc load --dataset "$work/ds" --room "$room" --max-images 50 --sessions 1 --concurrency 1 \
   | grep -E "latency|errors"
 rss_before=$(rss)
-for n in 8 32 64 64 64; do
+for n in ${OVERLOAD_WAVES:-8 32 64 64 64}; do
   answered_before=$(grep -c "ms after end" "$work/log" || true)
-  out=$(rc --deadline 35 load --dataset "$work/ds" --room "$room" --max-images 50 \
+  out=$(rc --deadline "${OVERLOAD_DEADLINE_S:-35}" load --dataset "$work/ds" --room "$room" --max-images 50 \
         --sessions "$n" --concurrency "$n" --duration 600 || true)
   sleep 5  # what the server still finishes after the wave
   answered=$(( $(grep -c "ms after end" "$work/log" || true) - answered_before ))
