@@ -62,7 +62,8 @@ def main():
             if ready.get("service") != "roomcat.v1.RoomCategorizer":
                 problems.append(f"{where}: readinessProbe is not gRPC health of roomcat.v1.RoomCategorizer")
             args = c.get("args", [])
-            conf = args[args.index("--config") + 1] if "--config" in args else None
+            at = args.index("--config") if "--config" in args else -1
+            conf = args[at + 1] if 0 <= at < len(args) - 1 else None
             mount = next((m for m in c.get("volumeMounts", [])
                           if conf and conf.startswith(m["mountPath"].rstrip("/") + "/")), None)
             if conf is None or mount is None:
@@ -73,7 +74,7 @@ def main():
             if source not in maps or file not in maps[source].get("data", {}):
                 problems.append(f"{where}: {conf} is not a file of a rendered ConfigMap")
             served = [s for s in compose["services"].values()
-                      if s.get("command", [None, None])[1] == conf]
+                      if isinstance(s.get("command"), list) and conf in s["command"]]
             if not served:
                 problems.append(f"{where}: no compose service runs --config {conf}")
     for p in problems:

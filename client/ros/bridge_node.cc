@@ -54,6 +54,7 @@ Result<BridgeParams> ReadParams(const ros::NodeHandle& nh) {
   nh.param("retry_backoff_s", s.retry_backoff_s, s.retry_backoff_s);
   nh.param("max_backoff_s", s.max_backoff_s, s.max_backoff_s);
   nh.param("queue_limit", s.queue_limit, s.queue_limit);
+  nh.param("image_period_s", s.image_period_s, s.image_period_s);
   int chunk = static_cast<int>(s.image_chunk_bytes);
   nh.param("image_chunk_bytes", chunk, chunk);
 
@@ -90,6 +91,7 @@ Result<BridgeParams> ReadParams(const ros::NodeHandle& nh) {
     return InvalidArgumentError("~retry_backoff_s and ~max_backoff_s must be >= 0");
   }
   if (s.queue_limit < 1) return InvalidArgumentError("~queue_limit must be >= 1");
+  if (!(s.image_period_s >= 0)) return InvalidArgumentError("~image_period_s must be >= 0");
   if (chunk < 1) return InvalidArgumentError("~image_chunk_bytes must be >= 1");
   s.image_chunk_bytes = static_cast<uint32_t>(chunk);
   if (p.queue_size < 1) return InvalidArgumentError("~queue_size must be >= 1");
@@ -255,6 +257,7 @@ void BridgeNode::PublishDiagnostics(const ros::TimerEvent&) {
                Value("images_sent", std::to_string(s.images_sent)),
                Value("dropped_no_room", std::to_string(s.dropped_no_room)),
                Value("dropped_out_of_order", std::to_string(s.dropped_out_of_order)),
+               Value("images_thinned", std::to_string(s.images_thinned)),
                Value("dropped_queue_full", std::to_string(s.dropped_queue_full)),
                Value("dropped_invalid", std::to_string(dropped_invalid_)),
                Value("rooms_finished", std::to_string(s.rooms_finished)),

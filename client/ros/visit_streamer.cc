@@ -37,6 +37,7 @@ struct VisitStreamer::Visit {
   std::vector<Event> history;  // every message sent, replayed on a new stream
   std::deque<Event> held_scans;  // waiting for the odometry at their stamp
   double last_scan_stamp = -1, last_odom_stamp = -1;
+  double last_image_stamp = 0;
   int images = 0;
   int attempt = 1;
   std::unique_ptr<client::SessionWriter> writer;
@@ -140,6 +141,7 @@ VisitStreamer::AddResult VisitStreamer::AddOdometry(v1::Odometry odometry) {
 VisitStreamer::AddResult VisitStreamer::AddImage(v1::Image image) {
   Event e;
   e.kind = Event::Kind::kImage;
+  e.stamp = StampOf(image.header());
   e.image = std::move(image);
   return Enqueue(std::move(e), /*sensor=*/true);
 }
@@ -206,6 +208,12 @@ void VisitStreamer::Handle(Event& e) {
       visit_->last_odom_stamp = e.stamp;
       return Send(std::move(e));
     case Event::Kind::kImage:
+      if (visit_->images > 0 && e.stamp - visit_->last_image_stamp < options_.image_period_s) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++stats_.images_thinned;
+        return;
+      }
+      visit_->last_image_stamp = e.stamp;
       e.image_id = "img" + std::to_string(visit_->images++);
       return Send(std::move(e));
     case Event::Kind::kEnd:

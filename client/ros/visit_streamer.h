@@ -37,6 +37,11 @@ struct StreamerOptions {
   double max_backoff_s = 10.0;
   int queue_limit = 10000;        // messages waiting for the worker; more are dropped
   uint32_t image_chunk_bytes = 64 << 10;
+  // A camera publishes 15-30 frames a second; roomcatd takes at most
+  // session_limits.max_images (200) per session, and the method votes over
+  // 10-50 photos of a room. An image is sent only when its stamp is at least
+  // this long after the last one sent (0: every image).
+  double image_period_s = 3.0;
 };
 
 // One answer for the node to publish.
@@ -62,6 +67,7 @@ struct StreamerStats {
   int64_t scans_sent = 0, odometry_sent = 0, images_sent = 0;  // over all visits, first attempts
   int64_t scans_received = 0, images_received = 0;             // accepted into the open visit
   int64_t dropped_no_room = 0, dropped_out_of_order = 0, dropped_queue_full = 0;
+  int64_t images_thinned = 0;  // within image_period_s of the last image sent
   int64_t rooms_finished = 0, rooms_failed = 0, retries = 0;
 };
 

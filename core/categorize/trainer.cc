@@ -5,7 +5,6 @@
 #include <functional>
 #include <map>
 #include <mutex>
-#include <random>
 #include <string_view>
 
 #include "core/categorize/recall_balance.h"
@@ -15,24 +14,27 @@
 #include "core/learning/affinity_provider.h"
 #include "core/learning/category_members.h"
 #include "core/learning/greedy.h"
+#include "core/learning/seeded_random.h"
 #include "core/vision/sensor_image_adapter.h"
 
 namespace roomcat::categorize {
 namespace {
 
 // Greedy beyond `max_size`: each category keeps its share of the bound
-// (at least one element), drawn by a seeded shuffle, in element order
-// (docs/spec.md §9.1).
+// (at least one element), drawn by a shuffle seeded per category (the
+// project's own generator: the same draw with any standard library), in
+// element order (docs/spec.md §9.1).
 learning::CategoryMembers BoundGreedy(learning::CategoryMembers all, int max_size,
                                       uint64_t seed) {
   const int total = all.total();
   if (total <= max_size) return all;
-  std::mt19937_64 rng(seed);
-  for (auto& m : all.members) {
+  for (std::size_t c = 0; c < all.members.size(); ++c) {
+    auto& m = all.members[c];
     if (m.empty()) continue;
     const auto keep = static_cast<std::size_t>(std::max<int64_t>(
         1, static_cast<int64_t>(m.size()) * max_size / total));
-    std::shuffle(m.begin(), m.end(), rng);
+    learning::SplitMix64 rng(learning::DeriveSeed(seed, c + 1, 1));
+    learning::SeededShuffle(m, rng);
     m.resize(std::min(m.size(), keep));
     std::sort(m.begin(), m.end());
   }

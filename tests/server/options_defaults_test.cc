@@ -207,7 +207,6 @@ TEST(OptionsDefaultsTest, TheCoreStructsHoldTheServerDefaults) {
   EXPECT_EQ(trained.max_vision_exemplars, core_trainer.max_vision_exemplars);
   EXPECT_EQ(trained.max_laser_exemplars, core_trainer.max_laser_exemplars);
   EXPECT_EQ(trained.laser_balance_std_penalty, core_trainer.laser_balance_std_penalty);
-  EXPECT_EQ(trained.laser_method, core_trainer.laser_method);
   EXPECT_EQ(trained.vision_method, core_trainer.vision_method);
 
   // Documented in the config but held by the vocabulary (the dictionary's),

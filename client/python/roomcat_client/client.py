@@ -15,9 +15,10 @@ from roomcat_client.room import (DEFAULT_IMAGE_CHUNK_BYTES, image_chunks, image_
                                  odometry_message, scan_message, start_request)
 
 # Seconds a short call (health, server info) may take, and a session from
-# `start` to its final answer; None is no deadline.
+# `start` to its final answer; None is no deadline. A session has none by
+# default, as the CLI's long calls: a robot may stay in a room for minutes.
 DEFAULT_TIMEOUT_S = 10.0
-DEFAULT_SESSION_TIMEOUT_S = 300.0
+DEFAULT_SESSION_TIMEOUT_S = None
 # Session messages queued ahead of the network: a robot that produces faster
 # than the link carries waits in send(), never grows memory without bound.
 SEND_QUEUE_MESSAGES = 256
@@ -33,7 +34,8 @@ class Client:
                       server's certificate: TLS on (like `roomcat --tls-ca`)
     tls               True: TLS with the system's CA certificates
     timeout           seconds per short call
-    session_timeout   seconds per session (start to final answer)
+    session_timeout   seconds per session (start to final answer); None (the
+                      default): no deadline
     """
 
     def __init__(self, address="127.0.0.1:50051", token=None, tls_ca=None, tls=False,

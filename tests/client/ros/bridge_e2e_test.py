@@ -290,7 +290,10 @@ def scenario(work, procs, roomcatd, roomcat, bridge_bin, probe_bin, reference_bi
         "_robot_id:=e2e-robot", "_scan_topic:=/scan", "_odom_topic:=/odom",
         "_compressed_image_topic:=/camera/image_raw/compressed", "_session_attempts:=60",
         "_retry_backoff_s:=0.5", "_max_backoff_s:=2", "_room_timeout_s:=0",
-        "_odom_wait_s:=5"], work, env, stdin=subprocess.DEVNULL)
+        "_odom_wait_s:=5",
+        # every photo, as `roomcat categorize` sends them (the default sends
+        # one per 3 s of stamps, as a camera's frame rate would need)
+        "_image_period_s:=0"], work, env, stdin=subprocess.DEVNULL)
     probe = Probe(procs, probe_bin, work, env)
     # Kept alive past the bag's end (-k) and stopped once the bridge has every
     # message: a player that exits at once can lose its last message.

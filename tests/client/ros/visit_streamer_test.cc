@@ -11,6 +11,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -126,6 +127,31 @@ TEST(VisitStreamerTest, AnUnreachableServerIsRetriedThenTheVisitIsGivenUpWithout
   EXPECT_FALSE(s.room_open);
   EXPECT_EQ(streamer->AddScan(Scan(2)), VisitStreamer::AddResult::kNoRoom);
   EXPECT_TRUE(streamer->StartRoom("", "s-3").ok());
+}
+
+// A camera's 15-30 frames a second would exceed roomcatd's 200 images per
+// session within seconds: an image is sent only image_period_s (3 s) of
+// stamp time after the last one sent, the others are counted.
+TEST(VisitStreamerTest, ImagesCloserThanTheImagePeriodAreThinnedAndCounted) {
+  Answers answers;
+  auto streamer = Streamer(&answers, 1000);
+  ASSERT_TRUE(streamer->StartRoom("kitchen", "s-4").ok());
+  for (double stamp : {10.0, 11.0, 12.9, 13.0, 14.0, 16.5, 30.0}) {
+    v1::Image image;
+    image.mutable_header()->mutable_stamp()->set_sec(static_cast<int64_t>(stamp));
+    image.mutable_header()->mutable_stamp()->set_nanosec(
+        static_cast<uint32_t>((stamp - static_cast<int64_t>(stamp)) * 1e9));
+    EXPECT_EQ(streamer->AddImage(std::move(image)), VisitStreamer::AddResult::kQueued);
+  }
+  // Sent: 10, 13, 16.5 (3.5 after 13), 30; thinned: 11, 12.9, 14.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (streamer->Stats().images_thinned < 3 && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const StreamerStats s = streamer->Stats();
+  EXPECT_EQ(s.images_received, 7);
+  EXPECT_EQ(s.images_thinned, 3);
 }
 
 }  // namespace
